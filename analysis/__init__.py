@@ -1,0 +1,1 @@
+"""The reproduction pipeline: one module per study, run by ``python -m analysis``."""

@@ -1,0 +1,316 @@
+"""Averaged (phasor) prediction of where the ESC converges, from the exact linearization.
+
+For a slow integrator, averaging the loop of :mod:`turbine_sym.esc` over a dither period gives
+
+    dK_tilde/dt ~ kappa (Ad / 2) g(K_tilde),    g(K) = Re{ H(j wd; K) exp(-j psi) },
+
+where ``H(s; K) = HPF(s) P(s; K) / scale`` is the linearized transfer function from ``K`` to
+the high-pass-filtered objective at the steady state of ``K``. The ESC settles where ``g``
+crosses zero from positive to negative; the local time constant there is
+``1 / (kappa Ad / 2 |dg/dK|)``. All of ``H`` comes from CasADi Jacobians (vectorized over K
+with ``Function.map``); no simulation is involved.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .esc import ESCSettings
+from .linear import batch_frequency_response, objective_matrices
+from .model import TurbineModel
+from .validation import positive
+
+__all__ = [
+    "ConvergencePrediction",
+    "averaged_response",
+    "best_phase",
+    "convergence_map",
+    "predict_convergence",
+    "reached_equilibrium",
+]
+
+#: Relative step in K of the central difference of the exact response, dH/dK.
+_DK = 1e-5
+
+
+def averaged_response(model: TurbineModel, settings: ESCSettings, K: np.ndarray) -> np.ndarray:
+    """``H(j wd; K) = HPF(j wd) P(j wd; K) / scale`` at each gain ``K`` (complex, per N m s^2).
+
+    Parameters
+    ----------
+    model : TurbineModel
+        The symbolic model.
+    settings : ESCSettings
+        Objective, dither frequency, high-pass corner, wind speed, Td, Kd and scale.
+    K : array_like
+        Torque gains (N m s^2).
+    """
+    s = settings
+    A, B, C, D, _ = objective_matrices(model, s.objective, K, s.V, s.Td, s.Kd)
+    jw = 1j * s.omega_d
+    plant = batch_frequency_response(A, B, C, D, np.array([jw]))[:, 0, 0]
+    return jw / (jw + s.high_pass_corner) * plant / s.objective_scale
+
+
+def _downward_crossings(K: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """Indices i with g[i] > 0 >= g[i+1]: stable equilibria between K[i] and K[i+1]."""
+    return np.flatnonzero((g[:-1] > 0) & (g[1:] <= 0))
+
+
+def reached_equilibrium(K: np.ndarray, g: np.ndarray, K0: float) -> float:
+    """The stable equilibrium the averaged flow reaches from ``K0`` (NaN: runs out of range).
+
+    Where ``g(K0) > 0`` the gain grows to the first downward crossing above ``K0``; where
+    ``g(K0) < 0`` it falls to the last one below. ``K`` is a grid, ``g`` its values; the
+    crossing is interpolated linearly (use :func:`predict_convergence` for exact roots).
+    """
+    crossings = _downward_crossings(K, g)
+    roots = K[crossings] - g[crossings] * (K[crossings + 1] - K[crossings]) / (
+        g[crossings + 1] - g[crossings]
+    )
+    return _first_ahead(roots, K0, float(np.interp(K0, K, g)))
+
+
+def _nearest_stable(K: np.ndarray, g: np.ndarray, target: float) -> float:
+    """The stable equilibrium (grid-interpolated) nearest ``target``; NaN if there is none."""
+    i = _downward_crossings(K, g)
+    if i.size == 0:
+        return math.nan
+    roots = K[i] - g[i] * (K[i + 1] - K[i]) / (g[i + 1] - g[i])
+    return float(roots[np.argmin(np.abs(roots - target))])
+
+
+def _first_ahead(stable: np.ndarray, K0: float, g0: float) -> float:
+    """The stable root the flow from ``K0`` meets first, moving in the direction of ``g0``."""
+    ahead = stable[stable >= K0] if g0 > 0 else stable[stable <= K0][::-1]
+    return float(ahead[0]) if ahead.size else math.nan
+
+
+@dataclass(frozen=True)
+class ConvergencePrediction:
+    """Equilibria of the averaged ESC for one setting.
+
+    Attributes
+    ----------
+    settings : ESCSettings
+        The settings predicted for.
+    K_star : float
+        Optimal gain (N m s^2).
+    stable, unstable : ndarray
+        Equilibria over K* (-), ascending.
+    time_constants : ndarray
+        Local convergence time constant (s) at each stable equilibrium.
+    reached : float
+        Equilibrium over K* reached from ``K_tilde(0)`` (NaN: runaway out of the range).
+    K_range : (float, float)
+        The searched range over K*.
+    """
+
+    settings: ESCSettings
+    K_star: float
+    stable: np.ndarray
+    unstable: np.ndarray
+    time_constants: np.ndarray
+    reached: float
+    K_range: tuple[float, float]
+
+    def summary(self) -> dict[str, object]:
+        """JSON-ready scalars and lists."""
+        return {
+            "objective": self.settings.objective,
+            "omega_d": self.settings.omega_d,
+            "psi_deg": self.settings.psi_deg,
+            "K_inf_over_Kstar": self.stable.tolist(),
+            "time_constant_s": self.time_constants.tolist(),
+            "unstable_over_Kstar": self.unstable.tolist(),
+            "reached_from_K0_over_Kstar": None if math.isnan(self.reached) else self.reached,
+        }
+
+
+def predict_convergence(
+    model: TurbineModel,
+    settings: ESCSettings,
+    *,
+    K_star: float,
+    K_range: tuple[float, float] = (0.5, 3.0),
+    points: int = 400,
+) -> ConvergencePrediction:
+    """Every equilibrium of the averaged ESC in ``K_range`` times K*, with time constants.
+
+    Parameters
+    ----------
+    model : TurbineModel
+        The symbolic model.
+    settings : ESCSettings
+        Objective, wd, psi, Ad, kappa, filters, V, Td, Kd and scale of the ESC.
+    K_star : float
+        Optimal gain (N m s^2).
+    K_range : (float, float)
+        Search range over K* (-); the table must hold a steady state throughout.
+    points : int
+        Grid points that bracket the roots before Brent's method refines them.
+
+    Returns
+    -------
+    ConvergencePrediction
+    """
+    K_star = positive("K_star", K_star)
+    psi = math.radians(settings.psi_deg)
+    rotation = np.exp(-1j * psi)
+
+    def g_of(gains: np.ndarray) -> np.ndarray:
+        return np.real(averaged_response(model, settings, gains) * rotation)
+
+    grid = K_star * np.linspace(*K_range, points)
+    g = g_of(grid)
+    sign_change = np.flatnonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)
+    stable, unstable, taus = [], [], []
+    gain_factor = settings.kappa * settings.amplitude / 2
+    for i in sign_change:
+        root = brentq(lambda k: g_of(np.array([k]))[0], grid[i], grid[i + 1], xtol=1e-10 * K_star)
+        slope = (g_of(np.array([root * (1 + _DK)]))[0] - g_of(np.array([root * (1 - _DK)]))[0]) / (
+            2 * _DK * root
+        )
+        if slope < 0:
+            stable.append(root / K_star)
+            taus.append(1.0 / (gain_factor * abs(slope)))
+        else:
+            unstable.append(root / K_star)
+    roots = np.array(stable)
+    g0 = g_of(np.array([settings.K_tilde0_over_Kstar * K_star]))[0]
+    return ConvergencePrediction(
+        settings=settings,
+        K_star=K_star,
+        stable=roots,
+        unstable=np.array(unstable),
+        time_constants=np.array(taus),
+        reached=_first_ahead(roots, settings.K_tilde0_over_Kstar, g0),
+        K_range=K_range,
+    )
+
+
+def best_phase(
+    model: TurbineModel, settings: ESCSettings, *, K_star: float, tolerance: float = 0.01
+) -> dict[str, object]:
+    """The psi that puts the stable equilibrium exactly at K*, and the psi band within 1%.
+
+    If ``H(j wd; K*) != 0`` (``P_g``, ``P_r_hat``) the equilibrium is K* only for the psi with
+    ``Re{H(K*) e^{-j psi}} = 0`` and ``dg/dK < 0`` there: a unique angle. If ``H(K*) = 0``
+    (``P_r``, ``Prhat_exact``) every psi within 90 deg of ``arg(-dH/dK)`` keeps K*; the best
+    is then that angle (fastest convergence).
+
+    Parameters
+    ----------
+    model : TurbineModel
+        The symbolic model.
+    settings : ESCSettings
+        The ESC settings (psi is ignored).
+    K_star : float
+        Optimal gain (N m s^2).
+    tolerance : float
+        Relative band around K* for ``psi_range_deg``.
+
+    Returns
+    -------
+    dict
+        ``psi_best_deg``, ``psi_range_deg`` ([low, high], deg: the band of psi around the best
+        one whose stable equilibrium nearest K* stays within ``tolerance`` of K*; None if
+        there is none) and ``exact_at_all_psi`` (bool).
+    """
+    h = averaged_response(model, settings, K_star * np.array([1 - _DK, 1.0, 1 + _DK]))
+    slope = (h[2] - h[0]) / (2 * _DK * K_star)
+    degenerate = abs(h[1]) <= 1e-9 * abs(slope) * K_star
+    if degenerate:
+        psi = np.angle(-slope)
+    else:
+        candidates = np.angle(h[1]) + np.array([np.pi / 2, -np.pi / 2])
+        psi = candidates[np.argmin(np.real(slope * np.exp(-1j * candidates)))]
+    psi_deg = math.degrees(math.atan2(math.sin(psi), math.cos(psi)))
+
+    grid = K_star * np.linspace(0.5, 3.0, 600)
+    response = averaged_response(model, settings, grid)
+    scan = np.arange(-180.0, 180.0, 0.25)
+    nearest = np.array(
+        [
+            _nearest_stable(grid, np.real(response * np.exp(-1j * np.radians(p))), K_star)
+            for p in scan
+        ]
+    )
+    within = np.abs(nearest / K_star - 1) <= tolerance
+    band = _band_around(scan, within, psi_deg)
+    return {"psi_best_deg": psi_deg, "psi_range_deg": band, "exact_at_all_psi": bool(degenerate)}
+
+
+def _band_around(scan: np.ndarray, within: np.ndarray, centre: float) -> list[float] | None:
+    """The contiguous run of ``within`` that holds the scan point nearest ``centre``."""
+    i = int(np.argmin(np.abs(scan - centre)))
+    if not within[i]:
+        return None
+    low, high = i, i
+    while low > 0 and within[low - 1]:
+        low -= 1
+    while high < scan.size - 1 and within[high + 1]:
+        high += 1
+    return [float(scan[low]), float(scan[high])]
+
+
+@dataclass(frozen=True)
+class ConvergenceMap:
+    """K_inf / K* over (psi, wd) for one objective; NaN where the flow leaves the range.
+
+    Attributes
+    ----------
+    objective : str
+        The ESC objective.
+    psi_deg : ndarray, shape (p,)
+        Demodulation phases (deg).
+    omega_d : ndarray, shape (w,)
+        Dither frequencies (rad/s).
+    K_inf_over_Kstar : ndarray, shape (w, p)
+        Equilibrium reached from K_tilde(0) (-), NaN for runaway.
+    """
+
+    objective: str
+    psi_deg: np.ndarray
+    omega_d: np.ndarray
+    K_inf_over_Kstar: np.ndarray
+
+
+def convergence_map(
+    model: TurbineModel,
+    settings: ESCSettings,
+    *,
+    K_star: float,
+    psi_deg: np.ndarray,
+    omega_d: np.ndarray,
+    K_range: tuple[float, float] = (0.5, 3.0),
+    points: int = 300,
+) -> ConvergenceMap:
+    """K_inf / K* over a grid of psi and wd, one CasADi-mapped linearization per wd.
+
+    The response ``H(j wd; K)`` on the K grid is computed once per dither frequency; every
+    psi then costs one complex rotation of it.
+    """
+    grid = K_star * np.linspace(*K_range, points)
+    A, B, C, D, _ = objective_matrices(
+        model, settings.objective, grid, settings.V, settings.Td, settings.Kd
+    )
+    jw = 1j * np.asarray(omega_d, dtype=float)
+    plant = batch_frequency_response(A, B, C, D, jw)[:, 0, :]  # (K, wd)
+    k0 = settings.K_tilde0_over_Kstar * K_star
+    result = np.empty((jw.size, np.size(psi_deg)))
+    for i, w in enumerate(np.asarray(omega_d, dtype=float)):
+        corner = w / 5 if settings.omega_h is None else settings.omega_h
+        h = jw[i] / (jw[i] + corner) * plant[:, i]
+        for j, p in enumerate(np.asarray(psi_deg, dtype=float)):
+            result[i, j] = reached_equilibrium(grid, np.real(h * np.exp(-1j * np.radians(p))), k0)
+    return ConvergenceMap(
+        objective=settings.objective,
+        psi_deg=np.asarray(psi_deg, dtype=float),
+        omega_d=np.asarray(omega_d, dtype=float),
+        K_inf_over_Kstar=result / K_star,
+    )

@@ -1,0 +1,106 @@
+"""The error hierarchy of turbine_sym.
+
+Every error raised on bad input derives from :class:`TurbineSymError` and from
+``ValueError`` or ``TypeError``, so callers can catch either the project's own base
+class or the built-in category. Messages name the field (and for files the path and
+line), what was expected and what arrived.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+from pathlib import Path
+
+__all__ = [
+    "CpFileError",
+    "NoSteadyStateError",
+    "ParameterError",
+    "ParameterTypeError",
+    "SettingsError",
+    "SolverError",
+    "TurbineSymError",
+    "UnknownNameError",
+]
+
+
+class TurbineSymError(Exception):
+    """Base class of every error turbine_sym raises on bad input or failed solves."""
+
+
+class ParameterError(TurbineSymError, ValueError):
+    """A parameter has a value outside its valid range.
+
+    Parameters
+    ----------
+    field : str
+        Name of the offending parameter.
+    expected : str
+        What a valid value looks like.
+    got : object
+        The value that arrived.
+    """
+
+    def __init__(self, field: str, expected: str, got: object) -> None:
+        self.field = field
+        self.expected = expected
+        self.got = got
+        super().__init__(f"{field}: expected {expected}, got {got!r}")
+
+
+class ParameterTypeError(TurbineSymError, TypeError):
+    """A parameter has the wrong type (same fields as :class:`ParameterError`)."""
+
+    def __init__(self, field: str, expected: str, got: object) -> None:
+        self.field = field
+        self.expected = expected
+        self.got = got
+        super().__init__(f"{field}: expected {expected}, got {type(got).__name__} {got!r}")
+
+
+class UnknownNameError(ParameterError):
+    """A name (objective, study, settings key) is not one of the valid choices.
+
+    The message suggests the closest valid name.
+    """
+
+    def __init__(self, field: str, got: str, valid: Iterable[str]) -> None:
+        valid = sorted(valid)
+        close = difflib.get_close_matches(str(got), valid, n=1, cutoff=0.4)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        super().__init__(field, f"one of {', '.join(valid)}{hint}", got)
+        self.valid = valid
+        self.suggestion = close[0] if close else None
+
+
+class SettingsError(TurbineSymError, ValueError):
+    """A settings mapping has unknown or missing keys."""
+
+
+class CpFileError(TurbineSymError, ValueError):
+    """A Cp table file cannot be read.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    line : int or None
+        1-based line number of the problem, ``None`` when it concerns the whole file.
+    message : str
+        What was expected and what arrived.
+    """
+
+    def __init__(self, path: str | Path, line: int | None, message: str) -> None:
+        self.path = str(path)
+        self.line = line
+        self.reason = message
+        where = f"{self.path}, line {line}" if line is not None else self.path
+        super().__init__(f"{where}: {message}")
+
+
+class NoSteadyStateError(TurbineSymError, ValueError):
+    """No steady rotor speed exists inside the Cp table's tip-speed-ratio range."""
+
+
+class SolverError(TurbineSymError, RuntimeError):
+    """A numerical solver (Ipopt, rootfinder) did not converge."""

@@ -1,0 +1,169 @@
+"""The optimal torque gain K*, by two independent Ipopt problems through CasADi.
+
+Route (a) maximizes the Cp spline over the tip-speed ratio at the fine pitch and applies the
+paper's formula ``K* = pi rho R^5 Cp* / (2 lambda*^3)``. Route (b) never uses that formula: it
+maximizes the generator power ``K w^3`` over ``(w, K)`` subject to the steady-state rotor
+equation ``dw/dt = 0``. Both must agree; a 2-D optimum over (lambda, beta) is reported too.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import casadi as ca
+import numpy as np
+
+from .errors import SolverError
+from .model import TurbineModel
+from .validation import positive
+
+__all__ = ["Optimum", "find_optimum"]
+
+_IPOPT = {
+    "ipopt.print_level": 0,
+    "ipopt.sb": "yes",
+    "ipopt.tol": 1e-14,
+    "ipopt.acceptable_tol": 1e-12,
+    "print_time": False,
+}
+
+
+@dataclass(frozen=True)
+class Optimum:
+    """The optimal operating point of a turbine at its fine pitch.
+
+    Attributes
+    ----------
+    tsr_star : float
+        Tip-speed ratio maximizing the Cp spline at the fine pitch (-).
+    cp_star : float
+        The maximal power coefficient (-).
+    K_star : float
+        Optimal torque gain from the formula, route (a) (N m s^2).
+    K_star_nlp : float
+        Optimal torque gain from the steady-state power NLP, route (b) (N m s^2).
+    omega_star_nlp : float
+        Rotor speed at the NLP optimum (rad/s), at wind speed ``V``.
+    V : float
+        Wind speed of the NLP (m/s); K* does not depend on it.
+    relative_difference : float
+        ``|K_star_nlp - K_star| / K_star``.
+    tsr_2d, pitch_2d, cp_2d : float
+        Maximum of the spline over both (lambda, beta) inside the table: lambda (-),
+        beta (rad) and Cp (-), for information.
+    """
+
+    tsr_star: float
+    cp_star: float
+    K_star: float
+    K_star_nlp: float
+    omega_star_nlp: float
+    V: float
+    relative_difference: float
+    tsr_2d: float
+    pitch_2d: float
+    cp_2d: float
+
+    def as_dict(self) -> dict[str, float]:
+        """The fields as a plain dictionary (for JSON)."""
+        return asdict(self)
+
+
+def _solve(name: str, nlp: dict, x0, lbx, ubx, lbg=None, ubg=None) -> tuple[np.ndarray, float]:
+    solver = ca.nlpsol(name, "ipopt", nlp, _IPOPT)
+    bounds = {"x0": x0, "lbx": lbx, "ubx": ubx}
+    if lbg is not None:
+        bounds.update(lbg=lbg, ubg=ubg)
+    result = solver(**bounds)
+    status = solver.stats()["return_status"]
+    if status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level"):
+        raise SolverError(f"{name}: Ipopt ended with status {status!r}")
+    return np.asarray(result["x"]).ravel(), float(result["f"])
+
+
+def find_optimum(model: TurbineModel, V: float = 8.0) -> Optimum:
+    """Compute K* by the two routes and the 2-D Cp optimum.
+
+    Parameters
+    ----------
+    model : TurbineModel
+        The symbolic model of the turbine.
+    V : float
+        Wind speed (m/s) of the steady-state power NLP, route (b).
+
+    Returns
+    -------
+    Optimum
+
+    Raises
+    ------
+    SolverError
+        If Ipopt does not converge.
+    """
+    V = positive("V", V)
+    turbine = model.turbine
+    surface = turbine.surface
+    low, high = surface.tsr_range
+    pitch = turbine.fine_pitch
+
+    # Start each NLP at the best point of a fine grid over the spline so Ipopt finds the
+    # global maximum even when the surface has local ones.
+    grid = np.linspace(low, high, 1001)
+    cp_grid = np.asarray(surface.function(np.vstack([grid, np.full(grid.size, pitch)]))).ravel()
+    tsr0 = float(grid[np.argmax(cp_grid)])
+
+    lam = ca.SX.sym("lambda")
+    (tsr_star,), neg_cp = _solve(
+        "cp_max", {"x": lam, "f": -surface.cp(lam, pitch)}, tsr0, low, high
+    )
+    cp_star = -neg_cp
+    k_star = math.pi * turbine.rho * turbine.radius**5 * cp_star / (2 * tsr_star**3)
+
+    # Route (b): scaled variables (w in rad/s, k = K / K_ref) keep Ipopt well conditioned.
+    omega0 = tsr0 * V / turbine.radius
+    tau_r0 = float(model.rotor_dynamics(omega0, 0.0, V, pitch)) * turbine.inertia
+    k_ref = tau_r0 / omega0**2  # the gain that balances the torque at the start point
+    p_ref = 0.5 * turbine.rho * turbine.area * V**3
+    w, k = ca.SX.sym("w"), ca.SX.sym("k")
+    gain = k * k_ref
+    nlp = {
+        "x": ca.vertcat(w, k),
+        "f": -gain * w**3 / p_ref,
+        "g": model.rotor_dynamics(w, gain, V, pitch) * turbine.inertia / p_ref,
+    }
+    (omega_nlp, k_nlp), _ = _solve(
+        "steady_power_max",
+        nlp,
+        [omega0, 1.0],
+        [low * V / turbine.radius, 1e-6],
+        [high * V / turbine.radius, 1e6],
+        0.0,
+        0.0,
+    )
+    k_star_nlp = k_nlp * k_ref
+
+    lam2, beta2 = ca.SX.sym("lambda"), ca.SX.sym("beta")
+    pitch_grid = np.linspace(*surface.pitch_range, 201)
+    tt, bb = np.meshgrid(grid[::10], pitch_grid, indexing="ij")
+    cp2 = np.asarray(surface.function(np.vstack([tt.ravel(), bb.ravel()]))).ravel()
+    best = int(np.argmax(cp2))
+    (tsr_2d, pitch_2d), neg_cp2 = _solve(
+        "cp_max_2d",
+        {"x": ca.vertcat(lam2, beta2), "f": -surface.cp(lam2, beta2)},
+        [tt.ravel()[best], bb.ravel()[best]],
+        [low, surface.pitch_range[0]],
+        [high, surface.pitch_range[1]],
+    )
+    return Optimum(
+        tsr_star=float(tsr_star),
+        cp_star=float(cp_star),
+        K_star=float(k_star),
+        K_star_nlp=float(k_star_nlp),
+        omega_star_nlp=float(omega_nlp),
+        V=V,
+        relative_difference=float(abs(k_star_nlp - k_star) / k_star),
+        tsr_2d=float(tsr_2d),
+        pitch_2d=float(pitch_2d),
+        cp_2d=float(-neg_cp2),
+    )

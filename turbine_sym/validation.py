@@ -1,0 +1,74 @@
+"""Checks for values that enter the library from users: typed, with the field named."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from numbers import Real
+
+from .errors import ParameterError, ParameterTypeError, SettingsError
+
+__all__ = ["check_keys", "finite", "positive"]
+
+
+def finite(field: str, value: object) -> float:
+    """Return ``value`` as a float after checking it is a finite real number.
+
+    Raises
+    ------
+    ParameterTypeError
+        If ``value`` is not a real number (booleans are rejected too).
+    ParameterError
+        If ``value`` is NaN or infinite.
+    """
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise ParameterTypeError(field, "a real number", value)
+    number = float(value)
+    if not math.isfinite(number):
+        raise ParameterError(field, "a finite number", value)
+    return number
+
+
+def positive(field: str, value: object) -> float:
+    """Return ``value`` as a float after checking it is finite and strictly positive."""
+    number = finite(field, value)
+    if number <= 0.0:
+        raise ParameterError(field, "a finite number > 0", value)
+    return number
+
+
+def check_keys(
+    what: str, mapping: Mapping[str, object], known: Iterable[str], required: Iterable[str] = ()
+) -> None:
+    """Reject unknown keys and list missing required ones of a settings mapping.
+
+    Parameters
+    ----------
+    what : str
+        Name of the settings (for the message), e.g. ``"ESC settings"``.
+    mapping : Mapping
+        The user's settings.
+    known : iterable of str
+        Every accepted key.
+    required : iterable of str
+        Keys that must be present.
+
+    Raises
+    ------
+    SettingsError
+        Naming every unknown key (with the closest valid one) and every missing key.
+    """
+    import difflib
+
+    known = sorted(known)
+    problems = []
+    for key in mapping:
+        if key not in known:
+            close = difflib.get_close_matches(str(key), known, n=1, cutoff=0.5)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            problems.append(f"unknown key {key!r}{hint}")
+    missing = [key for key in required if key not in mapping]
+    if missing:
+        problems.append(f"missing key(s) {', '.join(map(repr, missing))}")
+    if problems:
+        raise SettingsError(f"{what}: {'; '.join(problems)}; expected keys from {', '.join(known)}")
