@@ -12,7 +12,7 @@ from pathlib import Path
 from turbine_sym.errors import UnknownNameError
 from turbine_sym.io import atomic_write_json
 
-from . import esc_studies, linear_studies
+from . import convergence_studies, esc_studies, linear_studies, report
 from .context import Context
 
 #: Every study, in the order they run: name -> function(ctx) returning summary entries.
@@ -25,6 +25,10 @@ STUDIES: dict[str, Callable[[Context], dict]] = {
     "esc_phase_fast": esc_studies.esc_phase_fast,
     "esc_phase_slow": esc_studies.esc_phase_slow,
     "esc_solution": esc_studies.esc_solution,
+    "k_inf": convergence_studies.k_inf,
+    "convergence_maps": convergence_studies.convergence_maps,
+    "validation": convergence_studies.validation,
+    "report": report.write_report,
 }
 
 

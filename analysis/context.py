@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -37,6 +38,15 @@ class Context:
     out: Path
     turbine: Turbine = field(default_factory=nrel5mw)
     summary: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        """Start from the folder's summary.json, so ``--only`` adds to earlier results."""
+        previous = self.out / "summary.json"
+        if not self.summary and previous.exists():
+            try:
+                self.summary = json.loads(previous.read_text())
+            except (OSError, ValueError):
+                self.summary = {}
 
     @cached_property
     def model(self) -> TurbineModel:

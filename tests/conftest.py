@@ -9,8 +9,8 @@ import pytest
 
 matplotlib.use("Agg")
 
-from turbine_sym import build_model, find_optimum, nrel5mw  # noqa: E402
-from turbine_sym.turbine import embedded_nrel5mw_table  # noqa: E402
+from turbine_sym import build_model, find_optimum, nrel5mw
+from turbine_sym.turbine import embedded_nrel5mw_table
 
 DATA = Path(__file__).parent / "data"
 ROSCO_FILES = {

@@ -132,7 +132,7 @@ def test_save_load_round_trip(model, K_star, tmp_path):
         assert np.array_equal(getattr(back, name), getattr(r, name))
     truncated = tmp_path / "bad.npz"
     truncated.write_bytes(path.read_bytes()[:200])
-    with pytest.raises(ResultFileError, match="bad.npz"):
+    with pytest.raises(ResultFileError, match=r"bad\.npz"):
         ESCResult.load(truncated)
 
 

@@ -13,7 +13,7 @@ from matplotlib.axes import Axes
 
 from .linear import BodeData
 
-__all__ = ["plot_bode", "plot_esc_run", "plot_zero_map"]
+__all__ = ["plot_bode", "plot_convergence_map", "plot_esc_run", "plot_zero_map"]
 
 
 def _colors(n: int) -> list:
@@ -126,3 +126,49 @@ def plot_esc_run(results: Sequence, axes: Sequence[Axes] | None = None, labels=N
     for ax in axes:
         ax.grid(True, alpha=0.3)
     return (top, bottom), lines
+
+
+def plot_convergence_map(cmap, ax: Axes | None = None, points=()):
+    """K_inf / K* over (psi, wd) as a colour map; runaway (no equilibrium) in grey.
+
+    Parameters
+    ----------
+    cmap : ConvergenceMap
+        From :func:`turbine_sym.averaging.convergence_map`.
+    ax : Axes, optional
+        Where to draw.
+    points : iterable of (psi_deg, omega_d)
+        Operating points to mark (e.g. the paper's runs).
+
+    Returns
+    -------
+    Axes, QuadMesh
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 4.8))
+    ax.set_facecolor("0.75")  # NaN cells: the flow leaves the range (runaway)
+    mesh = ax.pcolormesh(
+        cmap.psi_deg,
+        cmap.omega_d,
+        cmap.K_inf_over_Kstar,
+        cmap="RdBu_r",
+        vmin=0.5,
+        vmax=1.5,
+        shading="nearest",
+    )
+    ax.contour(
+        cmap.psi_deg,
+        cmap.omega_d,
+        cmap.K_inf_over_Kstar,
+        levels=[0.99, 1.01],
+        colors="k",
+        linewidths=0.8,
+    )
+    for psi, wd in points:
+        ax.plot(psi, wd, "k*", ms=9)
+    ax.set_yscale("log")
+    ax.set_xlabel(r"demodulation phase $\psi$ (deg)")
+    ax.set_ylabel(r"dither frequency $\omega_d$ (rad/s)")
+    ax.set_title(f"{cmap.objective}: K_inf / K* (grey: runaway; lines: ±1%)")
+    ax.figure.colorbar(mesh, ax=ax, label="K_inf / K*")
+    return ax, mesh
