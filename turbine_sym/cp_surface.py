@@ -291,7 +291,7 @@ def write_rosco_cp(table: CpTable, path: str | Path, title: str = "turbine_sym")
         f"# TSR vector, {table.tsr.size} entries - y axis (matrix rows) (-)",
         _row(table.tsr),
         "# Wind speed vector - z axis (m/s)",
-        _row(table.wind_speed) if table.wind_speed.size else "0.0",
+        *([_row(table.wind_speed)] if table.wind_speed.size else []),
         "",
     ]
     for key, title_ in (("cp", "Power"), ("ct", "Thrust"), ("cq", "Torque")):

@@ -1,0 +1,222 @@
+"""Bad input: every case gets the typed error naming file, line and what was expected."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+from conftest import ROSCO_FILES
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from turbine_sym import (
+    CpFileError,
+    CpTable,
+    ESCSettings,
+    NoSteadyStateError,
+    ParameterError,
+    ParameterTypeError,
+    SettingsError,
+    Turbine,
+    TurbineSymError,
+    read_rosco_cp,
+    simulate_esc,
+    write_rosco_cp,
+)
+from turbine_sym.io import atomic_write_text
+
+GOOD = ROSCO_FILES["NREL5MW"].read_text()
+LINES = GOOD.splitlines()
+# Line numbers of the embedded NREL 5-MW file (1-based): pitch values on 5, TSR on 7,
+# "# Power coefficient" on 11, its first row on 13, thrust header on 41, torque header on 71.
+
+
+def _write(tmp_path, text: str | bytes, name: str = "table.txt"):
+    path = tmp_path / name
+    path.write_bytes(text if isinstance(text, bytes) else text.encode())
+    return path
+
+
+def _replace_line(number: int, new: str) -> str:
+    lines = list(LINES)
+    lines[number - 1] = new
+    return "\n".join(lines) + "\n"
+
+
+def _drop_section(start: int, stop: int) -> str:
+    return "\n".join(LINES[: start - 1] + LINES[stop - 1 :]) + "\n"
+
+
+CORPUS = [
+    ("empty", "", None, "empty file"),
+    ("blank lines only", "\n\n  \n", None, "empty file"),
+    ("binary garbage", bytes(range(256)) * 4, 1, "binary data"),
+    ("non-UTF-8", GOOD.encode()[:500] + b"\xff\xfe" + GOOD.encode()[500:], 6, "UTF-8"),
+    ("truncated", "\n".join(LINES[:30]) + "\n", 30, "expected 26 rows"),
+    ("missing pitch", _drop_section(4, 6), None, "pitch angle vector' is missing"),
+    ("missing TSR", _drop_section(6, 8), None, "TSR vector' is missing"),
+    ("missing Cp", _drop_section(11, 41), None, "power coefficient' is missing"),
+    ("missing Ct", _drop_section(41, 71), None, "thrust coefficient' is missing"),
+    ("missing Cq", "\n".join(LINES[:70]) + "\n", None, "torque coefficient' is missing"),
+    ("wrong columns", _replace_line(13, LINES[12] + " 0.1"), 13, "expected 36 columns"),
+    ("extra row", _replace_line(38, LINES[37] + "\n" + LINES[37]), 39, "expected 26 rows"),
+    ("non-numeric", _replace_line(13, LINES[12].replace("0.009813", "abc")), 13, "'abc'"),
+    ("NaN", _replace_line(13, LINES[12].replace("0.009813", "nan")), 13, "finite"),
+    ("inf", _replace_line(7, LINES[6].replace("14.5", "inf")), 7, "finite"),
+    ("duplicate TSR", _replace_line(7, LINES[6].replace("2.5", "2.0")), 7, "strictly increasing"),
+    (
+        "descending pitch",
+        _replace_line(5, " ".join(reversed(LINES[4].split()))),
+        5,
+        "strictly increasing",
+    ),
+    (
+        "header count",
+        _replace_line(4, LINES[3].replace("36 entries", "35 entries")),
+        5,
+        "announces 35 entries",
+    ),
+    ("above Betz", _replace_line(13, LINES[12].replace("0.009813", "0.6")), 13, "Betz limit"),
+    ("data before header", "1 2 3\n" + GOOD, 1, "section header first"),
+    ("section twice", GOOD + "# Torque coefficient\n", None, "appears twice"),
+]
+
+
+@pytest.mark.parametrize(("case", "content", "line", "words"), CORPUS, ids=[c[0] for c in CORPUS])
+def test_bad_cp_files(tmp_path, case, content, line, words):
+    path = _write(tmp_path, content)
+    with pytest.raises(CpFileError) as info:
+        read_rosco_cp(path)
+    err = info.value
+    assert isinstance(err, ValueError) and isinstance(err, TurbineSymError)
+    assert words in str(err), str(err)
+    assert str(path) in str(err)
+    if line is not None:
+        assert err.line == line and f"line {line}" in str(err)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(CpFileError, match="cannot read"):
+        read_rosco_cp(tmp_path / "nowhere.txt")
+
+
+def test_accepted_variants(tmp_path):
+    """Windows line endings, trailing spaces and negative coefficients parse identically."""
+    reference = read_rosco_cp(ROSCO_FILES["NREL5MW"])
+    assert np.any(reference.cp < 0)  # real tables have negative Cp at high TSR and pitch
+    windows = _write(tmp_path, GOOD.replace("\n", "   \r\n"), "crlf.txt")
+    assert read_rosco_cp(windows) == reference
+
+
+finite_floats = st.floats(-2.0, 0.59, allow_nan=False, allow_infinity=False, width=64)
+
+
+@st.composite
+def tables(draw):
+    n = draw(st.integers(2, 6))
+    m = draw(st.integers(2, 6))
+    tsr = np.cumsum(draw(st.lists(st.floats(0.01, 3.0), min_size=n, max_size=n)))
+    pitch = np.cumsum(draw(st.lists(st.floats(0.01, 5.0), min_size=m, max_size=m))) - 5
+    grids = [
+        np.array(draw(st.lists(finite_floats, min_size=n * m, max_size=n * m))).reshape(n, m)
+        for _ in range(3)
+    ]
+    return CpTable(pitch, tsr, *grids)
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(table=tables())
+def test_any_valid_table_round_trips_exactly(tmp_path, table):
+    path = tmp_path / "random.txt"
+    write_rosco_cp(table, path)
+    assert read_rosco_cp(path) == table
+
+
+@settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    position=st.integers(0, len(GOOD) - 1),
+    junk=st.binary(min_size=0, max_size=8),
+    cut=st.booleans(),
+)
+def test_random_corruption_gives_typed_error_or_parse(tmp_path, position, junk, cut):
+    data = GOOD.encode()
+    corrupted = data[:position] + junk + (b"" if cut else data[position + len(junk) :])
+    path = _write(tmp_path, corrupted, "corrupt.txt")
+    try:
+        table = read_rosco_cp(path)
+    except CpFileError:
+        return
+    assert table.cp.shape == (table.tsr.size, table.pitch_deg.size)
+    assert np.all(np.isfinite(table.cp))
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "error"),
+    [
+        ("rho", 0.0, ParameterError),
+        ("radius", -63.0, ParameterError),
+        ("inertia", math.inf, ParameterError),
+        ("rho", "1.2", ParameterTypeError),
+        ("fine_pitch", 1.0, ParameterError),
+    ],
+)
+def test_turbine_parameters(turbine, field, value, error):
+    kwargs = {
+        "name": "t",
+        "rho": 1.225,
+        "radius": 63.0,
+        "inertia": 1e7,
+        "surface": turbine.surface,
+        field: value,
+    }
+    with pytest.raises(error, match=field):
+        Turbine(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "field", ["V", "amplitude", "omega_d", "Td", "kappa", "horizon", "Kd", "objective_scale"]
+)
+@pytest.mark.parametrize("value", [0.0, -1.0, math.nan, math.inf])
+def test_esc_settings_reject_non_positive(field, value):
+    with pytest.raises(ParameterError, match=field) as info:
+        ESCSettings(**{field: value})
+    assert "expected" in str(info.value)
+
+
+def test_unknown_and_missing_settings_keys():
+    with pytest.raises(SettingsError, match=r"unknown key 'psi'.*did you mean 'psi_deg'"):
+        ESCSettings.from_mapping({"psi": 10})
+    with pytest.raises(ParameterError, match="t_on"):
+        ESCSettings(t_on=50_000.0)
+
+
+def test_no_steady_state_for_the_run(model, K_star):
+    with pytest.raises(NoSteadyStateError, match="no stable steady state"):
+        simulate_esc(model, ESCSettings(K_tilde0_over_Kstar=20.0), K_star=K_star)
+    with pytest.raises(NoSteadyStateError):
+        simulate_esc(model, ESCSettings(V=8.0, K_tilde0_over_Kstar=0.01), K_star=K_star)
+
+
+def test_atomic_write_keeps_the_old_file_on_failure(tmp_path):
+    path = tmp_path / "summary.json"
+    atomic_write_text(path, "old")
+
+    class InterruptedWriteError(Exception):
+        pass
+
+    from turbine_sym.io import atomic_write
+
+    def failing(stream):
+        stream.write(b"partial")
+        raise InterruptedWriteError
+
+    with pytest.raises(InterruptedWriteError):
+        atomic_write(path, failing)
+    assert path.read_text() == "old"
+    assert os.listdir(tmp_path) == ["summary.json"]  # no temporary file left behind

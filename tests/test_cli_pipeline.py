@@ -1,0 +1,130 @@
+"""The command line and the pipeline, as a user runs them."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+from conftest import ROSCO_FILES
+
+from turbine_sym.cli import main
+
+
+def test_cp_info_json(capsys, K_star):
+    assert main(["cp-info", str(ROSCO_FILES["NREL5MW"]), "--radius", "63", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data) == {"lambda_star", "cp_star", "K_star"}
+    assert data["K_star"] == pytest.approx(K_star, rel=1e-12)  # same computation
+
+
+@pytest.mark.parametrize("name", ["IEA15MW", "BAR_10"])
+def test_cp_info_other_turbines(capsys, name):
+    assert main(["cp-info", str(ROSCO_FILES[name]), "--radius", "100", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert 0.3 < data["cp_star"] < 16 / 27 and data["lambda_star"] > 2
+
+
+def test_cp_info_bad_file(tmp_path, capsys):
+    bad = tmp_path / "bad.txt"
+    bad.write_text("# Pitch angle vector, 2 entries\n0 x\n")
+    assert main(["cp-info", str(bad), "--radius", "63"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "bad.txt, line 2" in err and "'x'" in err
+
+
+def test_debug_shows_traceback(tmp_path):
+    from turbine_sym import CpFileError
+
+    with pytest.raises(CpFileError):
+        main(["--debug", "cp-info", str(tmp_path / "missing.txt"), "--radius", "63"])
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["simulate", "--objective", "Pgg"], "did you mean 'Pg'"),
+        (["simulate", "--omega-d", "-1"], "omega_d"),
+        (["simulate", "--psi", "abc"], "invalid float value"),
+        (["predict", "--Td", "0"], "Td"),
+        (["cp-info", "x.txt"], "--radius"),
+        (["nonsense"], "invalid choice"),
+    ],
+)
+def test_bad_arguments_exit_2_with_one_line(capsys, argv, words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and words in err
+
+
+def test_simulate_json(capsys):
+    argv = [
+        "simulate",
+        "--objective",
+        "Pg",
+        "--psi",
+        "0",
+        "--omega-d",
+        "0.1",
+        "--T",
+        "3000",
+        "--json",
+    ]
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["status"] == "ok" and data["t_stop"] == 3000.0
+    assert data["K_final_over_Kstar"] > 0.7  # climbing from K_tilde(0) = 0.7 K*
+
+
+def test_predict_json(capsys):
+    assert main(["predict", "--objective", "Pg", "--psi", "0", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["reached_from_K0_over_Kstar"] == pytest.approx(1.70, abs=0.01)  # see REPORT
+
+
+def test_pipeline_list_and_linear_studies(tmp_path):
+    listed = subprocess.run(
+        [sys.executable, "-m", "analysis", "--list"], capture_output=True, text=True, check=True
+    ).stdout
+    for name in ("linearization", "bode_pr_pg", "esc_problem", "convergence_maps", "report"):
+        assert name in listed
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "analysis",
+            "--out",
+            str(tmp_path),
+            "--only",
+            "linearization",
+            "bode_pr_pg",
+            "zero_map_pg",
+            "bode_prhat",
+            "esc_problem",
+        ],
+        check=True,
+        capture_output=True,
+    )
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in (
+        "turbine",
+        "optimum",
+        "linearization",
+        "zero_crossing_K_over_Kstar",
+        "phase_compensation_deg",
+        "esc",
+    ):
+        assert key in summary
+    assert len(summary["linearization"]) == 5
+    assert {"0.1", "0.01"} <= set(summary["phase_compensation_deg"]["Pg"])
+    for name in ("bode_pr_pg", "zero_map_pg", "bode_prhat", "esc_problem"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+    assert len(list((tmp_path / "runs").glob("*.npz"))) == 2
+
+
+def test_pipeline_rejects_unknown_study(tmp_path):
+    run = subprocess.run(
+        [sys.executable, "-m", "analysis", "--only", "bode"], capture_output=True, text=True
+    )
+    assert run.returncode == 2 and "--only" in run.stderr
