@@ -81,20 +81,7 @@ def run_study(ctx: Context, study: str, **overrides) -> dict:
     axes[0].set_title(title)
     axes[0].figure.tight_layout()
     figure = ctx.save_figure(axes[0].figure, study)
-    entries = [
-        {
-            "study": study,
-            "objective": r.settings.objective,
-            "omega_d": r.settings.omega_d,
-            "psi_deg": r.settings.psi_deg,
-            "T": r.settings.horizon,
-            "K_final_over_Kstar": r.K_final_over_Kstar,
-            "status": r.status,
-            "t_stop": r.t_stop,
-            "message": r.message,
-        }
-        for r in results
-    ]
+    entries = [{"study": study, **r.summary()} for r in results]
     plt.close("all")
     return {"esc": entries, "figures": {study: str(figure)}}
 
