@@ -220,3 +220,31 @@ def test_atomic_write_keeps_the_old_file_on_failure(tmp_path):
         atomic_write(path, failing)
     assert path.read_text() == "old"
     assert os.listdir(tmp_path) == ["summary.json"]  # no temporary file left behind
+
+
+def test_settings_file(tmp_path):
+    good = _write(tmp_path, '{"objective": "Pg", "psi_deg": -23}', "good.json")
+    assert ESCSettings.from_file(good) == ESCSettings(objective="Pg", psi_deg=-23.0)
+    broken = _write(tmp_path, '{\n  "objective": "Pg",\n  "psi_deg": \n}', "broken.json")
+    with pytest.raises(SettingsError, match=r"broken\.json, line 4, column 1: expected JSON"):
+        ESCSettings.from_file(broken)
+    unknown = _write(tmp_path, '{"omega": 0.1}', "unknown.json")
+    with pytest.raises(SettingsError, match=r"unknown\.json: .*unknown key 'omega'"):
+        ESCSettings.from_file(unknown)
+    listed = _write(tmp_path, "[1, 2]", "list.json")
+    with pytest.raises(SettingsError, match="expected a JSON object, got list"):
+        ESCSettings.from_file(listed)
+    with pytest.raises(SettingsError, match="cannot read"):
+        ESCSettings.from_file(tmp_path / "none.json")
+
+
+def test_solver_output_goes_to_the_log(caplog, capfd):
+    import logging
+
+    from turbine_sym.solver_output import captured_solver_output
+
+    logger = logging.getLogger("turbine_sym.test")
+    with caplog.at_level(logging.WARNING), captured_solver_output(logger):
+        os.write(1, b"native solver chatter\n")
+    assert "native solver chatter" not in capfd.readouterr().out
+    assert "native solver chatter" in caplog.text

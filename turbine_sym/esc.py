@@ -14,13 +14,15 @@ The dither starts at zero phase at switch-on, so ``K`` is continuous there.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
+from pathlib import Path
 
 import casadi as ca
 
-from .errors import ParameterError
+from .errors import ParameterError, SettingsError
 from .model import TurbineModel
 from .objectives import parse_objective
 from .validation import check_keys, finite, positive
@@ -134,6 +136,33 @@ class ESCSettings:
     def as_dict(self) -> dict[str, object]:
         """The settings as a plain dictionary (JSON-ready)."""
         return asdict(self)
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> ESCSettings:
+        """Read settings from a JSON file holding one object of setting names to values.
+
+        Raises
+        ------
+        SettingsError
+            If the file cannot be read, is not valid JSON (with the line and column), is not
+            an object, or has unknown keys.
+        """
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as err:
+            raise SettingsError(f"{path}: cannot read the settings file ({err})") from None
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise SettingsError(
+                f"{path}, line {err.lineno}, column {err.colno}: expected JSON, {err.msg}"
+            ) from None
+        if not isinstance(data, dict):
+            raise SettingsError(f"{path}: expected a JSON object, got {type(data).__name__}")
+        try:
+            return cls.from_mapping(data)
+        except SettingsError as err:
+            raise SettingsError(f"{path}: {err}") from None
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, object]) -> ESCSettings:
