@@ -5,6 +5,12 @@ Start with :func:`nrel5mw` and :func:`build_model`, then :func:`find_optimum`,
 :func:`linearize`, :func:`simulate_esc` and :func:`predict_convergence`.
 """
 
+from .averaging import (
+    ConvergencePrediction,
+    best_phase,
+    convergence_map,
+    predict_convergence,
+)
 from .closed_form import ClosedForm, closed_form, max_relative_difference
 from .cp_surface import CpSurface, CpTable, read_rosco_cp, write_rosco_cp
 from .errors import (
@@ -37,6 +43,7 @@ __all__ = [
     "OBJECTIVES",
     "STATUSES",
     "ClosedForm",
+    "ConvergencePrediction",
     "CpFileError",
     "CpSurface",
     "CpTable",
@@ -54,9 +61,11 @@ __all__ = [
     "TurbineModel",
     "TurbineSymError",
     "UnknownNameError",
+    "best_phase",
     "build_esc",
     "build_model",
     "closed_form",
+    "convergence_map",
     "find_optimum",
     "gain_of_tsr",
     "linearize",
@@ -66,6 +75,7 @@ __all__ = [
     "pg_zero",
     "pg_zero_crossing_gain",
     "phase_compensation",
+    "predict_convergence",
     "read_rosco_cp",
     "simulate_esc",
     "steady_rotor_speed",
