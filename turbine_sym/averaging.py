@@ -14,7 +14,7 @@ with ``Function.map``); no simulation is involved.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import brentq
@@ -51,9 +51,14 @@ def averaged_response(model: TurbineModel, settings: ESCSettings, K: np.ndarray)
     """
     s = settings
     A, B, C, D, _ = objective_matrices(model, s.objective, K, s.V, s.Td, s.Kd)
-    jw = 1j * s.omega_d
-    plant = batch_frequency_response(A, B, C, D, np.array([jw]))[:, 0, 0]
-    return jw / (jw + s.high_pass_corner) * plant / s.objective_scale
+    plant = batch_frequency_response(A, B, C, D, np.array([1j * s.omega_d]))[:, 0, 0]
+    return _high_pass(s) * plant / s.objective_scale
+
+
+def _high_pass(settings: ESCSettings) -> complex:
+    """The ESC's high-pass filter ``s / (s + wH)`` at ``s = j wd``."""
+    jw = 1j * settings.omega_d
+    return jw / (jw + settings.high_pass_corner)
 
 
 def _downward_crossings(K: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -304,8 +309,7 @@ def convergence_map(
     k0 = settings.K_tilde0_over_Kstar * K_star
     result = np.empty((jw.size, np.size(psi_deg)))
     for i, w in enumerate(np.asarray(omega_d, dtype=float)):
-        corner = w / 5 if settings.omega_h is None else settings.omega_h
-        h = jw[i] / (jw[i] + corner) * plant[:, i]
+        h = _high_pass(replace(settings, omega_d=float(w))) * plant[:, i]
         for j, p in enumerate(np.asarray(psi_deg, dtype=float)):
             result[i, j] = reached_equilibrium(grid, np.real(h * np.exp(-1j * np.radians(p))), k0)
     return ConvergenceMap(
