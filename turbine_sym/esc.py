@@ -183,8 +183,8 @@ class ESCDynamics:
         ``{"x", "p", "t", "ode"}`` for ``casadi.integrator``; ``p = [t_offset, on]`` where the
         integrator's own time plus ``t_offset`` is the absolute time.
     signals : casadi.Function
-        ``(x, t_abs, on) -> (K, J, lambda)``: torque gain with dither (N m s^2), objective
-        (objective units) and tip-speed ratio (-).
+        ``(x, t_abs, on) -> (K, J)``: torque gain with dither (N m s^2) and objective
+        (objective units).
     """
 
     state_names: tuple[str, ...]
@@ -242,9 +242,9 @@ def build_esc(model: TurbineModel, settings: ESCSettings) -> ESCDynamics:
     signals = ca.Function(
         "esc_signals",
         [x, t_abs, on],
-        [gain, objective, model.tip_speed_ratio(w, s.V)],
+        [gain, objective],
         ["x", "t", "on"],
-        ["K", "J", "lambda"],
+        ["K", "J"],
     )
     t, t_offset = ca.SX.sym("t"), ca.SX.sym("t_offset")
     return ESCDynamics(

@@ -210,12 +210,12 @@ class _Integrators:
 
 
 def _first_invalid(
-    states: np.ndarray, dynamics: ESCDynamics, settings: ESCSettings, model: TurbineModel
+    states: np.ndarray, settings: ESCSettings, model: TurbineModel
 ) -> tuple[int, str, str] | None:
     """Index, status and message of the first invalid column of ``states`` (n, m), or None."""
     w = states[0]
     finite = np.all(np.isfinite(states), axis=0)
-    tsr = w * model.turbine.radius / settings.V
+    tsr = np.asarray(model.tip_speed_ratio.map(w.size)(w, settings.V)).ravel()
     low, high = model.turbine.surface.tsr_range
     for j in range(states.shape[1]):
         if not finite[j]:
@@ -274,9 +274,9 @@ def simulate_esc(
 
     k0 = settings.K_tilde0_over_Kstar * K_star
     w0 = steady_rotor_speed(model, k0, settings.V)
-    start = {"w": w0, "wf": settings.Kd * w0, "x_low_pass": 0.0, "K_tilde": k0}
-    start["z_high_pass"] = 0.0
+    start = {"w": w0, "wf": settings.Kd * w0, "z_high_pass": 0.0, "x_low_pass": 0.0, "K_tilde": k0}
     x0 = np.array([start[n] for n in names], dtype=float)
+    # The high-pass starts settled on the steady objective, so its output is zero at t = 0.
     x0[names.index("z_high_pass")] = float(dynamics.signals(x0, 0.0, 0.0)[1])
 
     integrators = _Integrators(dynamics, settings, method)
@@ -295,7 +295,7 @@ def simulate_esc(
             states, failure = _step_through(integrators, collected[-1], grid, index, stop, on)
             if failure is not None:
                 status, message = "integrator_failed", f"the integrator failed: {failure}"
-        invalid = _first_invalid(states, dynamics, settings, model)
+        invalid = _first_invalid(states, settings, model)
         if invalid is not None:
             j, status, message = invalid
             states = states[:, :j]
@@ -308,7 +308,7 @@ def simulate_esc(
     t = grid[: index + 1]
     on = (t >= settings.t_on).astype(float)
     n = t.size
-    gain, objective, _ = dynamics.signals.map(n)(states.T, t, on)
+    gain, objective = dynamics.signals.map(n)(states.T, t, on)
     return ESCResult(
         settings=settings,
         K_star=float(K_star),
