@@ -196,6 +196,16 @@ def test_unknown_and_missing_settings_keys():
         ESCSettings(t_on=50_000.0)
 
 
+def test_check_keys_lists_unknown_and_missing():
+    from turbine_sym.validation import check_keys
+
+    with pytest.raises(SettingsError) as info:
+        check_keys("demo", {"rhoo": 1.2}, known=["rho", "radius"], required=["radius"])
+    message = str(info.value)
+    assert "unknown key 'rhoo' (did you mean 'rho'?)" in message
+    assert "missing key(s) 'radius'" in message
+
+
 def test_no_steady_state_for_the_run(model, K_star):
     with pytest.raises(NoSteadyStateError, match="no stable steady state"):
         simulate_esc(model, ESCSettings(K_tilde0_over_Kstar=20.0), K_star=K_star)

@@ -21,6 +21,7 @@ __all__ = [
     "SolverError",
     "TurbineSymError",
     "UnknownNameError",
+    "did_you_mean",
 ]
 
 
@@ -58,6 +59,12 @@ class ParameterTypeError(TurbineSymError, TypeError):
         super().__init__(f"{field}: expected {expected}, got {type(got).__name__} {got!r}")
 
 
+def did_you_mean(name: object, valid: Iterable[str], cutoff: float) -> str | None:
+    """The valid name closest to ``name`` (difflib ratio >= ``cutoff``), or None."""
+    close = difflib.get_close_matches(str(name), list(valid), n=1, cutoff=cutoff)
+    return close[0] if close else None
+
+
 class UnknownNameError(ParameterError):
     """A name (objective, study, settings key) is not one of the valid choices.
 
@@ -66,11 +73,10 @@ class UnknownNameError(ParameterError):
 
     def __init__(self, field: str, got: str, valid: Iterable[str]) -> None:
         valid = sorted(valid)
-        close = difflib.get_close_matches(str(got), valid, n=1, cutoff=0.4)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        self.suggestion = did_you_mean(got, valid, cutoff=0.4)
+        hint = f" (did you mean {self.suggestion!r}?)" if self.suggestion else ""
         super().__init__(field, f"one of {', '.join(valid)}{hint}", got)
         self.valid = valid
-        self.suggestion = close[0] if close else None
 
 
 class SettingsError(TurbineSymError, ValueError):

@@ -6,7 +6,7 @@ import math
 from collections.abc import Iterable, Mapping
 from numbers import Real
 
-from .errors import ParameterError, ParameterTypeError, SettingsError
+from .errors import ParameterError, ParameterTypeError, SettingsError, did_you_mean
 
 __all__ = ["check_keys", "finite", "positive"]
 
@@ -58,14 +58,12 @@ def check_keys(
     SettingsError
         Naming every unknown key (with the closest valid one) and every missing key.
     """
-    import difflib
-
     known = sorted(known)
     problems = []
     for key in mapping:
         if key not in known:
-            close = difflib.get_close_matches(str(key), known, n=1, cutoff=0.5)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            close = did_you_mean(key, known, cutoff=0.5)
+            hint = f" (did you mean {close!r}?)" if close else ""
             problems.append(f"unknown key {key!r}{hint}")
     missing = [key for key in required if key not in mapping]
     if missing:
