@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import control
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -41,7 +42,7 @@ def linearization(ctx: Context) -> dict:
                 "zero_Pg": pg_zero(plant),
                 "zero_Pg_closed_form": form.pg_zero,
                 "zeros_Prhat": [
-                    [z.real, z.imag] for z in np.sort_complex(np.linalg.eigvals(_zero_matrix(aug)))
+                    [z.real, z.imag] for z in np.sort_complex(control.zeros(aug.statespace()))
                 ],
                 "closed_form_max_rel_err": max_relative_difference(plant, aug, form),
             }
@@ -79,11 +80,6 @@ def linearization(ctx: Context) -> dict:
         "zero_crossing_K_over_Kstar": crossing / ctx.K_star,
         "phase_compensation_deg": phases,
     }
-
-
-def _zero_matrix(lin) -> np.ndarray:
-    """Zeros of a SISO state-space model ``(A, B, C, D)`` with ``D != 0``: eig(A - B C / D)."""
-    return lin.A - lin.B @ lin.C / lin.D[0, 0]
 
 
 def bode_pr_pg(ctx: Context) -> dict:
