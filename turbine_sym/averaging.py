@@ -20,7 +20,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .esc import ESCSettings
-from .linear import batch_frequency_response, objective_matrices
+from .linear import batch_frequency_response, high_pass_response, objective_matrices
 from .model import TurbineModel
 from .validation import positive
 
@@ -52,13 +52,7 @@ def averaged_response(model: TurbineModel, settings: ESCSettings, K: np.ndarray)
     s = settings
     A, B, C, D, _ = objective_matrices(model, s.objective, K, s.V, s.Td, s.Kd)
     plant = batch_frequency_response(A, B, C, D, np.array([1j * s.omega_d]))[:, 0, 0]
-    return _high_pass(s) * plant / s.objective_scale
-
-
-def _high_pass(settings: ESCSettings) -> complex:
-    """The ESC's high-pass filter ``s / (s + wH)`` at ``s = j wd``."""
-    jw = 1j * settings.omega_d
-    return jw / (jw + settings.high_pass_corner)
+    return high_pass_response(s.omega_d, s.high_pass_corner) * plant / s.objective_scale
 
 
 def _downward_crossings(K: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -309,7 +303,8 @@ def convergence_map(
     k0 = settings.K_tilde0_over_Kstar * K_star
     result = np.empty((jw.size, np.size(psi_deg)))
     for i, w in enumerate(np.asarray(omega_d, dtype=float)):
-        h = _high_pass(replace(settings, omega_d=float(w))) * plant[:, i]
+        corner = replace(settings, omega_d=float(w)).high_pass_corner
+        h = high_pass_response(w, corner) * plant[:, i]
         for j, p in enumerate(np.asarray(psi_deg, dtype=float)):
             result[i, j] = reached_equilibrium(grid, np.real(h * np.exp(-1j * np.radians(p))), k0)
     return ConvergenceMap(

@@ -26,6 +26,7 @@ __all__ = [
     "Linearization",
     "batch_frequency_response",
     "bode_data",
+    "high_pass_response",
     "linearize",
     "objective_matrices",
     "pg_zero",
@@ -317,8 +318,13 @@ def phase_compensation(
     omega_h = omega_d / 5 if omega_h is None else positive("omega_h", omega_h)
     A, B, C, D, _ = objective_matrices(model, objective, K_star * (1 - BELOW_OPTIMUM), V, Td, Kd)
     plant = batch_frequency_response(A, B, C, D, np.array([1j * omega_d]))[0, 0, 0]
-    high_pass = 1j * omega_d / (1j * omega_d + omega_h)
-    return float(np.degrees(np.angle(high_pass * plant)))
+    return float(np.degrees(np.angle(high_pass_response(omega_d, omega_h) * plant)))
+
+
+def high_pass_response(omega: float | np.ndarray, omega_h: float) -> complex | np.ndarray:
+    """The ESC's first-order high-pass ``s / (s + wH)`` at ``s = j omega`` (rad/s)."""
+    jw = 1j * np.asarray(omega, dtype=float)
+    return jw / (jw + omega_h)
 
 
 @dataclass(frozen=True)
