@@ -55,9 +55,11 @@ def averaged_response(model: TurbineModel, settings: ESCSettings, K: np.ndarray)
     return high_pass_response(s.omega_d, s.high_pass_corner) * plant / s.objective_scale
 
 
-def _downward_crossings(K: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """Indices i with g[i] > 0 >= g[i+1]: stable equilibria between K[i] and K[i+1]."""
-    return np.flatnonzero((g[:-1] > 0) & (g[1:] <= 0))
+def _stable_roots_on_grid(K: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """Stable equilibria on a grid: where g crosses zero from positive to negative as K grows,
+    interpolated linearly between the bracketing grid points."""
+    i = np.flatnonzero((g[:-1] > 0) & (g[1:] <= 0))
+    return K[i] - g[i] * (K[i + 1] - K[i]) / (g[i + 1] - g[i])
 
 
 def reached_equilibrium(K: np.ndarray, g: np.ndarray, K0: float) -> float:
@@ -67,20 +69,13 @@ def reached_equilibrium(K: np.ndarray, g: np.ndarray, K0: float) -> float:
     ``g(K0) < 0`` it falls to the last one below. ``K`` is a grid, ``g`` its values; the
     crossing is interpolated linearly (use :func:`predict_convergence` for exact roots).
     """
-    crossings = _downward_crossings(K, g)
-    roots = K[crossings] - g[crossings] * (K[crossings + 1] - K[crossings]) / (
-        g[crossings + 1] - g[crossings]
-    )
-    return _first_ahead(roots, K0, float(np.interp(K0, K, g)))
+    return _first_ahead(_stable_roots_on_grid(K, g), K0, float(np.interp(K0, K, g)))
 
 
 def _nearest_stable(K: np.ndarray, g: np.ndarray, target: float) -> float:
     """The stable equilibrium (grid-interpolated) nearest ``target``; NaN if there is none."""
-    i = _downward_crossings(K, g)
-    if i.size == 0:
-        return math.nan
-    roots = K[i] - g[i] * (K[i + 1] - K[i]) / (g[i + 1] - g[i])
-    return float(roots[np.argmin(np.abs(roots - target))])
+    roots = _stable_roots_on_grid(K, g)
+    return float(roots[np.argmin(np.abs(roots - target))]) if roots.size else math.nan
 
 
 def _first_ahead(stable: np.ndarray, K0: float, g0: float) -> float:
