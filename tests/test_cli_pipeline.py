@@ -77,6 +77,20 @@ def test_simulate_json(capsys):
     assert data["K_final_over_Kstar"] > 0.7  # climbing from K_tilde(0) = 0.7 K*
 
 
+def test_settings_file_with_flag_override(tmp_path, capsys):
+    settings = tmp_path / "run.json"
+    settings.write_text('{"objective": "Pg", "psi_deg": 30.0, "omega_d": 0.1}')
+    assert main(["predict", "--settings", str(settings), "--psi", "0", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    # The file's objective and wd, the flag's psi: the Pg, psi = 0 case of test_predict_json.
+    assert data["objective"] == "Pg" and data["psi_deg"] == 0.0
+    assert data["reached_from_K0_over_Kstar"] == pytest.approx(1.70, abs=0.01)
+    settings.write_text('{"objective": "Pg", "psi": 30.0}')
+    assert main(["simulate", "--settings", str(settings)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "run.json" in err and "did you mean 'psi_deg'" in err
+
+
 def test_predict_json(capsys):
     assert main(["predict", "--objective", "Pg", "--psi", "0", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

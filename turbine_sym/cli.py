@@ -33,11 +33,12 @@ class _Parser(argparse.ArgumentParser):
         raise _UsageError(f"{self.prog}: {message}")
 
 
-def _turbine(args: argparse.Namespace) -> Turbine:
-    if args.cp_file is None:
+def _turbine(args: argparse.Namespace, path: Path | None) -> Turbine:
+    """The turbine of a Cp file and the turbine arguments, or the embedded NREL 5-MW."""
+    if path is None:
         return nrel5mw()
     return Turbine.from_cp_file(
-        args.cp_file,
+        path,
         radius=args.radius,
         inertia=args.inertia,
         rho=args.rho,
@@ -46,14 +47,7 @@ def _turbine(args: argparse.Namespace) -> Turbine:
 
 
 def _cp_info(args: argparse.Namespace) -> int:
-    turbine = Turbine.from_cp_file(
-        args.file,
-        radius=args.radius,
-        inertia=args.inertia,
-        rho=args.rho,
-        fine_pitch=math.radians(args.pitch),
-    )
-    opt = find_optimum(build_model(turbine))
+    opt = find_optimum(build_model(_turbine(args, args.file)))
     data = {"lambda_star": opt.tsr_star, "cp_star": opt.cp_star, "K_star": opt.K_star}
     if args.json:
         print(json.dumps(data))
@@ -69,30 +63,40 @@ def _cp_info(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Run flags: (flag, ESCSettings field, type, help). Unset flags keep the settings file's
+#: value, or the paper's default.
+_RUN_FLAGS = [
+    ("--objective", "objective", str, f"one of {', '.join(OBJECTIVES)}"),
+    ("--psi", "psi_deg", float, "demodulation phase (deg)"),
+    ("--omega-d", "omega_d", float, "dither frequency (rad/s)"),
+    ("--amplitude", "amplitude", float, "dither amplitude Ad (N m s^2)"),
+    ("--kappa", "kappa", float, "integrator gain"),
+    ("--omega-h", "omega_h", float, "high-pass corner (rad/s); wd/5 by default"),
+    ("--omega-l", "omega_l", float, "low-pass corner (rad/s); 2 wd by default"),
+    ("--K0", "K_tilde0_over_Kstar", float, "K_tilde(0) / K*"),
+    ("--t-on", "t_on", float, "switch-on time (s)"),
+    ("--T", "horizon", float, "horizon (s)"),
+    ("--V", "V", float, "wind speed (m/s)"),
+    ("--Td", "Td", float, "filtered-derivative time constant (s)"),
+    ("--Kd", "Kd", float, "filtered-derivative gain (-)"),
+    ("--output-step", "output_step", float, "output step (s)"),
+]
+
+
 def _settings(args: argparse.Namespace) -> ESCSettings:
-    return ESCSettings(
-        objective=args.objective,
-        omega_d=args.omega_d,
-        amplitude=args.amplitude,
-        psi_deg=args.psi,
-        kappa=args.kappa,
-        omega_h=args.omega_h,
-        omega_l=args.omega_l,
-        K_tilde0_over_Kstar=args.K0,
-        t_on=args.t_on,
-        horizon=args.T,
-        V=args.V,
-        Td=args.Td,
-        Kd=args.Kd,
-        output_step=args.output_step,
-    )
+    """ESC settings: the settings file (if any), overridden by the flags given."""
+    mapping = ESCSettings.from_file(args.settings).as_dict() if args.settings else {}
+    for _, field, _, _ in _RUN_FLAGS:
+        if hasattr(args, field):
+            mapping[field] = getattr(args, field)
+    return ESCSettings.from_mapping(mapping)
 
 
 def _simulate(args: argparse.Namespace) -> int:
     from .simulate import simulate_esc
 
     settings = _settings(args)
-    model = build_model(_turbine(args))
+    model = build_model(_turbine(args, args.cp_file))
     result = simulate_esc(model, settings)
     if args.save:
         result.save(args.save)
@@ -117,7 +121,7 @@ def _predict(args: argparse.Namespace) -> int:
     from .averaging import predict_convergence
 
     settings = _settings(args)
-    model = build_model(_turbine(args))
+    model = build_model(_turbine(args, args.cp_file))
     K_star = find_optimum(model, settings.V).K_star
     prediction = predict_convergence(model, settings, K_star=K_star)
     data = prediction.summary()
@@ -130,21 +134,17 @@ def _predict(args: argparse.Namespace) -> int:
 
 
 def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
-    d = ESCSettings()
-    parser.add_argument("--objective", default=d.objective, help=f"one of {', '.join(OBJECTIVES)}")
-    parser.add_argument("--psi", type=float, default=d.psi_deg, help="demodulation phase (deg)")
-    parser.add_argument("--omega-d", type=float, default=d.omega_d, help="dither frequency (rad/s)")
-    parser.add_argument("--amplitude", type=float, default=d.amplitude, help="Ad (N m s^2)")
-    parser.add_argument("--kappa", type=float, default=d.kappa, help="integrator gain")
-    parser.add_argument("--omega-h", type=float, default=None, help="high-pass corner (rad/s)")
-    parser.add_argument("--omega-l", type=float, default=None, help="low-pass corner (rad/s)")
-    parser.add_argument("--K0", type=float, default=d.K_tilde0_over_Kstar, help="K_tilde(0)/K*")
-    parser.add_argument("--t-on", type=float, default=d.t_on, help="switch-on time (s)")
-    parser.add_argument("--T", type=float, default=d.horizon, help="horizon (s)")
-    parser.add_argument("--V", type=float, default=d.V, help="wind speed (m/s)")
-    parser.add_argument("--Td", type=float, default=d.Td, help="derivative time constant (s)")
-    parser.add_argument("--Kd", type=float, default=d.Kd, help="derivative gain (-)")
-    parser.add_argument("--output-step", type=float, default=d.output_step, help="output step (s)")
+    defaults = ESCSettings().as_dict()
+    parser.add_argument("--settings", type=Path, help="JSON file of ESC settings")
+    for flag, field, kind, text in _RUN_FLAGS:
+        default = defaults[field]
+        if default is not None:
+            text += (
+                f"; default {default:g}" if isinstance(default, float) else f"; default {default}"
+            )
+        parser.add_argument(
+            flag, dest=field, type=kind, default=argparse.SUPPRESS, metavar="VALUE", help=text
+        )
     parser.add_argument("--cp-file", type=Path, default=None, help="ROSCO Cp table (NREL 5-MW)")
     _add_turbine_arguments(parser, radius_required=False)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
