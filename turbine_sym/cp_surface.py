@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 from .errors import CpFileError
+from .io import atomic_write_text
 
 __all__ = ["BETZ_LIMIT", "CpSurface", "CpTable", "read_rosco_cp", "write_rosco_cp"]
 
@@ -280,8 +281,6 @@ def write_rosco_cp(table: CpTable, path: str | Path, title: str = "turbine_sym")
     title : str
         Name put in the first comment line.
     """
-    from .io import atomic_write_text
-
     parts = [
         f"# ----- Rotor performance tables for the {title} wind turbine -----",
         "# ------------ Written by turbine_sym ------------",
