@@ -116,6 +116,8 @@ def test_pipeline_list_and_linear_studies(tmp_path):
             "zero_map_pg",
             "bode_prhat",
             "esc_problem",
+            "validation",
+            "report",
         ],
         check=True,
         capture_output=True,
@@ -135,6 +137,10 @@ def test_pipeline_list_and_linear_studies(tmp_path):
     for name in ("bode_pr_pg", "zero_map_pg", "bode_prhat", "esc_problem"):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
     assert len(list((tmp_path / "runs").glob("*.npz"))) == 2
+    # The report's verdict is computed from these runs: P_r reaches K*, P_g overshoots.
+    report = (tmp_path / "REPORT.md").read_text()
+    assert "*Ours:* reproduced. P_r reaches 1.0000 K*" in report
+    assert {v["settled"] for v in summary["validation"]} == {True}
 
 
 def test_pipeline_rejects_unknown_study(tmp_path):
