@@ -12,7 +12,7 @@ from turbine_sym.averaging import best_phase, convergence_map, predict_convergen
 from turbine_sym.plotting import plot_convergence_map
 
 from .context import Context
-from .esc_studies import ESC_STUDIES
+from .esc_studies import ESC_STUDIES, run_settings
 
 OBJECTIVES = ("Pr", "Pg", "Prhat")
 TABLE_OMEGA_D = (0.1, 0.03, 0.01)
@@ -91,9 +91,7 @@ def validation(ctx: Context) -> dict:
     """Predicted stable equilibrium vs simulated K_final for every ESC run in the summary."""
     rows = []
     for run in ctx.summary.get("esc", []):
-        settings = ESCSettings(
-            objective=run["objective"], omega_d=run["omega_d"], psi_deg=run["psi_deg"]
-        )
+        settings = run_settings(run["objective"], run["psi_deg"], run["omega_d"])
         prediction = predict_convergence(ctx.model, settings, K_star=ctx.K_star)
         tau = (
             prediction.time_constants[np.argmin(np.abs(prediction.stable - prediction.reached))]

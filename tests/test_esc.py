@@ -44,7 +44,7 @@ def test_esc_maximizes_a_static_map(static_model, K_star, start):
     assert result.K_final_over_Kstar == pytest.approx(1.0, abs=0.01)
 
 
-def test_negative_gradient_direction_without_dither_sign(static_model, K_star):
+def test_inverted_demodulation_moves_away_from_the_maximum(static_model, K_star):
     """Flipping the demodulation by 180 deg turns the loop into a minimizer: it leaves K*."""
     settings = ESCSettings(objective="Pr", psi_deg=180.0, K_tilde0_over_Kstar=0.9, horizon=10_000.0)
     result = simulate_esc(static_model, settings, K_star=K_star)
@@ -78,6 +78,18 @@ def test_filters_have_the_designed_frequency_responses(model, K_star):
     assert high(1j * omega) == pytest.approx(expected_high(1j * omega), rel=1e-12)
     assert low(1j * omega) == pytest.approx(expected_low(1j * omega), rel=1e-12)
     assert k_i == pytest.approx(settings.kappa)
+
+
+def test_integration_is_converged_in_tolerance_and_method(model, K_star):
+    """Independent routes: CVODES at the default 1e-8 and at 1e-10, and IDAS, agree."""
+    settings = ESCSettings(objective="Pg", psi_deg=-23.0, horizon=20_000.0)
+    tight = ESCSettings(objective="Pg", psi_deg=-23.0, horizon=20_000.0, rtol=1e-10, atol=1e-10)
+    default = simulate_esc(model, settings, K_star=K_star)
+    refined = simulate_esc(model, tight, K_star=K_star)
+    idas = simulate_esc(model, settings, K_star=K_star, method="idas")
+    # The integrator error at 1e-8 is far below the ESC's own dither ripple (~1e-3 K*).
+    assert np.max(np.abs(default.K_tilde - refined.K_tilde)) < 1e-5 * K_star
+    assert np.max(np.abs(default.K_tilde - idas.K_tilde)) < 1e-5 * K_star
 
 
 def test_switch_on(model, K_star):
