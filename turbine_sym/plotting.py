@@ -55,10 +55,9 @@ def plot_bode(data: BodeData, axes: Sequence[Axes] | None = None, title: str | N
 def plot_zero_map(
     K_over_Kstar: np.ndarray,
     zeros: np.ndarray,
-    poles: np.ndarray | None = None,
     ax: Axes | None = None,
 ):
-    """Zeros (and optionally poles) of ``P_g(s)`` in the complex plane, coloured by K/K*.
+    """Zeros of ``P_g(s)`` in the complex plane, coloured by K/K*.
 
     Returns
     -------
@@ -75,11 +74,6 @@ def plot_zero_map(
         marker="o",
         label="zero of $P_g(s)$",
     )
-    if poles is not None:
-        poles = np.asarray(poles, dtype=complex)
-        ax.scatter(
-            poles.real, poles.imag, c=K_over_Kstar, cmap="coolwarm", marker="x", label="pole"
-        )
     ax.axvline(0.0, color="k", lw=0.8)
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_xlabel("real part (rad/s)")
