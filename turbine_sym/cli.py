@@ -92,6 +92,17 @@ def _settings(args: argparse.Namespace) -> ESCSettings:
     return ESCSettings.from_mapping(mapping)
 
 
+def _print_result(data: dict, as_json: bool) -> int:
+    """Print ``data`` as one JSON object or as aligned ``key value`` lines; exit code 0."""
+    if as_json:
+        print(json.dumps(data))
+    else:
+        width = max(map(len, data)) + 2
+        for key, value in data.items():
+            print(f"{key:{width}s}{value}")
+    return 0
+
+
 def _simulate(args: argparse.Namespace) -> int:
     from .simulate import simulate_esc
 
@@ -108,13 +119,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
         axes, _ = result.plot()
         atomic_write(args.plot, lambda s: axes[0].figure.savefig(s, format="png", dpi=120))
-    data = {**result.summary(), "K_star": result.K_star}
-    if args.json:
-        print(json.dumps(data))
-    else:
-        for key, value in data.items():
-            print(f"{key:20s} {value}")
-    return 0
+    return _print_result({**result.summary(), "K_star": result.K_star}, args.json)
 
 
 def _predict(args: argparse.Namespace) -> int:
@@ -124,13 +129,7 @@ def _predict(args: argparse.Namespace) -> int:
     model = build_model(_turbine(args, args.cp_file))
     K_star = find_optimum(model, settings.V).K_star
     prediction = predict_convergence(model, settings, K_star=K_star)
-    data = prediction.summary()
-    if args.json:
-        print(json.dumps(data))
-    else:
-        for key, value in data.items():
-            print(f"{key:24s} {value}")
-    return 0
+    return _print_result(prediction.summary(), args.json)
 
 
 def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
