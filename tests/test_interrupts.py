@@ -1,10 +1,12 @@
 """SIGINT and SIGTERM stop the work, save nothing half-done, exit non-zero; a rerun resumes.
 
-The process tests send real signals to real processes. Each waits for a sign that the work
-is under way (a line on stdout, or the first finished run on disk) before signalling, then
-a fixed delay well inside a run that takes several times longer, so the signal lands in the
-ESC integration (inside CVODES most of the time, where CasADi turns it into a solver
-failure).
+The process tests send real signals to real processes, and never assume how long anything
+takes. Each process runs the real command with its run function wrapped (see
+:data:`_ANNOUNCING_RUNS`): the chosen call prints ``ready`` from inside the command's signal
+watch and then integrates the real run over and over, so a signal sent after that line
+always lands inside an ESC integration (inside CVODES most of the time, where CasADi turns
+it into a solver failure) and the call can only end by the interrupt. A process that
+ignored the signal would never end, and ``communicate``'s timeout fails the test.
 """
 
 from __future__ import annotations
@@ -21,12 +23,34 @@ import pytest
 
 from turbine_sym.interrupts import Interrupted, raise_if_interrupted, watching_signals
 
-#: A run of 4e5 s takes several seconds: a signal 1 s after it starts lands inside it.
+#: Python code that wraps ``MODULE.simulate_esc`` (``MODULE`` and ``CALL`` substituted): its
+#: ``CALL``-th call prints ``ready`` and repeats the real run until a signal ends it; no
+#: other call is changed. The wrapper never returns from that call, so nothing it ran can be
+#: saved as finished.
+_ANNOUNCING_RUNS = """
+import MODULE as _target
+_real = _target.simulate_esc
+_calls = [0]
+def _announcing(*args, **kwargs):
+    _calls[0] += 1
+    if _calls[0] != CALL:
+        return _real(*args, **kwargs)
+    print("ready", flush=True)
+    while True:
+        _real(*args, **kwargs)
+_target.simulate_esc = _announcing
+"""
+
+#: A run whose interruption the CLI tests check.
 LONG_RUN = ["simulate", "--horizon", "400000"]
 
 
+def _announcing(module: str, call: int) -> str:
+    return _ANNOUNCING_RUNS.replace("MODULE", module).replace("CALL", str(call))
+
+
 def _start(code: str) -> subprocess.Popen:
-    """A Python process running ``code``, which prints a line when the work starts."""
+    """A Python process running ``code``, which prints ``ready`` once a run is under way."""
     return subprocess.Popen(
         [sys.executable, "-c", code],
         stdout=subprocess.PIPE,
@@ -35,9 +59,13 @@ def _start(code: str) -> subprocess.Popen:
     )
 
 
-def _signal_after_ready(process: subprocess.Popen, signum: int, delay: float) -> tuple[str, str]:
-    assert process.stdout.readline().strip() == "ready"
-    time.sleep(delay)
+def _signal_when_ready(process: subprocess.Popen, signum: int) -> tuple[str, str]:
+    """Wait for the ``ready`` line, send ``signum``, return the rest of stdout and stderr."""
+    line = process.stdout.readline()
+    if line.strip() != "ready":
+        process.kill()
+        _, err = process.communicate(timeout=120)
+        pytest.fail(f"the process did not start its run: {line!r}, stderr: {err}")
     process.send_signal(signum)
     return process.communicate(timeout=120)
 
@@ -87,18 +115,18 @@ def test_stop_mode_raises_at_once_for_sigterm():
 
 def test_library_run_interrupted_raises_never_returns_ok():
     """simulate_esc interrupted inside CVODES raises KeyboardInterrupt (issue 9, class 1:
-    8 of 10 interrupts used to return status ok with a different K_final)."""
+    8 of 10 interrupts used to return status ok with a different K_final). A run that
+    returned instead would be repeated by the wrapper, and the test would time out."""
     process = _start(
-        "from turbine_sym import ESCSettings, build_model, nrel5mw, simulate_esc\n"
+        _announcing("turbine_sym.simulation.simulate", 1)
+        + "from turbine_sym import ESCSettings, build_model, nrel5mw\n"
         "model = build_model(nrel5mw())\n"
-        "print('ready', flush=True)\n"
         "try:\n"
-        "    result = simulate_esc(model, ESCSettings(horizon=400000))\n"
-        "    print('returned', result.status)\n"
+        "    _target.simulate_esc(model, ESCSettings(horizon=400000))\n"
         "except KeyboardInterrupt as err:\n"
         "    print('raised', type(err).__name__)\n"
     )
-    out, _ = _signal_after_ready(process, signal.SIGINT, 1.0)
+    out, _ = _signal_when_ready(process, signal.SIGINT)
     # Interrupted where a solver caught it, plain KeyboardInterrupt where Python code did.
     assert out.strip() in ("raised Interrupted", "raised KeyboardInterrupt")
 
@@ -108,12 +136,10 @@ def test_cli_interrupted_exits_with_one_line_and_saves_nothing(tmp_path, signum,
     saved = tmp_path / "run.npz"
     argv = [*LONG_RUN, "--save", str(saved)]
     process = _start(
-        "import sys\n"
-        "from turbine_sym.cli import main\n"
-        "print('ready', flush=True)\n"
-        f"sys.exit(main({argv!r}))\n"
+        _announcing("turbine_sym.simulation.simulate", 1)
+        + f"import sys\nfrom turbine_sym.cli import main\nsys.exit(main({argv!r}))\n"
     )
-    out, err = _signal_after_ready(process, signum, 1.5)
+    out, err = _signal_when_ready(process, signum)
     assert process.returncode == code
     assert out == ""  # no result printed
     lines = err.strip().splitlines()
@@ -122,21 +148,17 @@ def test_cli_interrupted_exits_with_one_line_and_saves_nothing(tmp_path, signum,
 
 
 def _pipeline(out: Path, *only: str) -> list[str]:
-    return [sys.executable, "-m", "analysis", "--out", str(out), "--only", *only]
+    return ["--out", str(out), "--only", *only]
 
 
 def _interrupt_pipeline_in_second_run(out: Path, signum: int) -> subprocess.CompletedProcess:
-    """Start ``--only esc_problem`` (two runs); signal once the first run is saved."""
-    process = subprocess.Popen(
-        _pipeline(out, "esc_problem"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    """Run ``--only esc_problem`` (two runs); signal once the second run is under way."""
+    process = _start(
+        _announcing("turbine_sym.simulation.cache", 2)
+        + "import sys\nfrom analysis.__main__ import main\n"
+        f"sys.exit(main({_pipeline(out, 'esc_problem')!r}))\n"
     )
-    deadline = time.monotonic() + 120
-    while not list((out / "runs").glob("*.npz")) and process.poll() is None:
-        assert time.monotonic() < deadline
-        time.sleep(0.01)
-    time.sleep(0.2)  # inside the second run, which takes about 1 s
-    process.send_signal(signum)
-    out_text, err = process.communicate(timeout=120)
+    out_text, err = _signal_when_ready(process, signum)
     return subprocess.CompletedProcess(process.args, process.returncode, out_text, err)
 
 
@@ -150,7 +172,11 @@ def test_pipeline_interrupted_then_resumed(tmp_path):
     (finished,) = (tmp_path / "runs").glob("*.npz")
     assert not list(tmp_path.rglob("*.tmp"))
     before = finished.stat()
-    rerun = subprocess.run(_pipeline(tmp_path, "esc_problem"), capture_output=True, text=True)
+    rerun = subprocess.run(
+        [sys.executable, "-m", "analysis", *_pipeline(tmp_path, "esc_problem")],
+        capture_output=True,
+        text=True,
+    )
     assert rerun.returncode == 0, rerun.stderr
     assert "esc_problem" in json.loads(summary.read_text())["studies"]
     assert len(list((tmp_path / "runs").glob("*.npz"))) == 2
