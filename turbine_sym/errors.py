@@ -15,6 +15,7 @@ from pathlib import Path
 __all__ = [
     "CpFileError",
     "InputFileError",
+    "NoAveragedMapError",
     "NoOptimumError",
     "NoSteadyStateError",
     "OutputPathError",
@@ -90,9 +91,14 @@ def did_you_mean(name: object, valid: Iterable[str], cutoff: float) -> str | Non
     Returns
     -------
     str or None
-        The closest valid name, or None when none is at least ``cutoff`` alike.
+        The valid name that differs from ``name`` only in case, else the closest one, or
+        None when none is at least ``cutoff`` alike.
     """
-    close = difflib.get_close_matches(str(name), list(valid), n=1, cutoff=cutoff)
+    name, valid = str(name), list(valid)
+    same_letters = [v for v in valid if v.casefold() == name.casefold()]
+    if same_letters:  # only the case differs: ``PG`` is ``Pg``, not the as-close ``Pr``
+        return same_letters[0]
+    close = difflib.get_close_matches(name, valid, n=1, cutoff=cutoff)
     return close[0] if close else None
 
 
@@ -119,6 +125,25 @@ class UnknownNameError(ParameterError):
         expected = f"one of {', '.join(valid)}{hint}" if valid else "no name: none is valid here"
         super().__init__(field, expected, got)
         self.valid = valid
+
+
+class NoAveragedMapError(ParameterError):
+    """Averaging theory does not cover a controller: it has no averaged map, so there is no
+    averaged prediction (judge its runs in the time domain).
+
+    Parameters
+    ----------
+    controller : str
+        The controller's name.
+    """
+
+    def __init__(self, controller: str) -> None:
+        super().__init__(
+            "controller",
+            "a controller with an averaged map (averaging theory covers it); "
+            f"{controller!r} has none: judge its runs in the time domain",
+            controller,
+        )
 
 
 class SettingsError(TurbineSymError, ValueError):

@@ -7,7 +7,6 @@ import re
 import sys
 from collections.abc import Iterable, Mapping
 from numbers import Real
-from typing import TypeVar
 
 import numpy as np
 
@@ -15,11 +14,8 @@ from .errors import (
     ParameterError,
     ParameterTypeError,
     SettingsError,
-    UnknownNameError,
     did_you_mean,
 )
-
-T = TypeVar("T")
 
 __all__ = [
     "bounded",
@@ -27,7 +23,6 @@ __all__ = [
     "finite",
     "finite_array",
     "long_integer",
-    "lookup",
     "positive",
 ]
 
@@ -240,34 +235,3 @@ def check_keys(
         problems.append(f"missing key(s) {', '.join(map(repr, missing))}")
     if problems:
         raise SettingsError(f"{what}: {'; '.join(problems)}; expected keys from {', '.join(known)}")
-
-
-def lookup(field: str, name: object, registry: Mapping[str, T]) -> T:
-    """The record registered as ``name`` in ``registry``.
-
-    Parameters
-    ----------
-    field : str
-        What the name names, for the message (``"objective"``, ``"scheme"``, ...).
-    name : object
-        The name to look up.
-    registry : Mapping
-        A registry: objectives, degradation, wind or sensor models, schemes, ...
-
-    Returns
-    -------
-    object
-        The registered record.
-
-    Raises
-    ------
-    ParameterTypeError
-        If ``name`` is not a string.
-    UnknownNameError
-        If nothing is registered as ``name`` (the message suggests the nearest name).
-    """
-    if not isinstance(name, str):
-        raise ParameterTypeError(field, "a string", name)
-    if name not in registry:
-        raise UnknownNameError(field, name, registry)
-    return registry[name]

@@ -30,9 +30,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import ParameterError, ParameterTypeError, UnknownNameError
+from ..errors import ParameterError, UnknownNameError
 from ..plant.equations import estimated_power, filtered_derivative
-from ..validation import lookup
+from ..registry import Registry
 
 __all__ = [
     "MEASURABLE",
@@ -202,8 +202,21 @@ def signal_map(
     return signals
 
 
+def _check_objective(objective: Objective) -> None:
+    """Refuse filter states that are not identifiers or collide with a signal, and measured
+    signals that are not measurable."""
+    for state in objective.filters:
+        if not state.name.isidentifier() or state.name in SIGNALS:
+            raise ParameterError(
+                "filter state name", f"an identifier other than {', '.join(SIGNALS)}", state.name
+            )
+    for signal in objective.measured:
+        if signal not in MEASURABLE:
+            raise UnknownNameError("measured signal", signal, MEASURABLE)
+
+
 #: The registry: name -> objective.
-OBJECTIVES: dict[str, Objective] = {}
+OBJECTIVES: Registry[Objective] = Registry("objective", Objective, _check_objective)
 
 
 def register_objective(objective: Objective, *, replace: bool = False) -> Objective:
@@ -230,24 +243,7 @@ def register_objective(objective: Objective, *, replace: bool = False) -> Object
         state's name is not an identifier or collides with a signal, or a measured signal
         is not measurable (:class:`~turbine_sym.errors.UnknownNameError`).
     """
-    if not isinstance(objective, Objective):
-        raise ParameterTypeError("objective", "an Objective record", objective)
-    if not objective.name.isidentifier():
-        raise ParameterError("objective.name", "an identifier", objective.name)
-    if objective.name in OBJECTIVES and not replace:
-        raise ParameterError(
-            "objective.name", "a name not yet registered (or replace=True)", objective.name
-        )
-    for state in objective.filters:
-        if not state.name.isidentifier() or state.name in SIGNALS:
-            raise ParameterError(
-                "filter state name", f"an identifier other than {', '.join(SIGNALS)}", state.name
-            )
-    for signal in objective.measured:
-        if signal not in MEASURABLE:
-            raise UnknownNameError("measured signal", signal, MEASURABLE)
-    OBJECTIVES[objective.name] = objective
-    return objective
+    return OBJECTIVES.register(objective, replace=replace)
 
 
 def get_objective(name: object) -> Objective:
@@ -270,7 +266,7 @@ def get_objective(name: object) -> Objective:
     UnknownNameError
         If no objective of that name is registered (with the nearest name).
     """
-    return lookup("objective", name, OBJECTIVES)
+    return OBJECTIVES.lookup(name)
 
 
 def parse_objective(name: object) -> str:

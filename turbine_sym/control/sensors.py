@@ -45,7 +45,8 @@ import numpy as np
 from scipy.signal import lfilter
 
 from ..errors import ParameterError, ParameterTypeError, UnknownNameError
-from ..validation import bounded, lookup
+from ..registry import Registry
+from ..validation import bounded
 
 __all__ = [
     "NOISE_CHANNELS",
@@ -111,16 +112,18 @@ class SensorModel:
 
 
 #: Sensor noise models by name.
-SENSOR_MODELS: dict[str, SensorModel] = {}
+SENSOR_MODELS: Registry[SensorModel] = Registry("sensors.model", SensorModel)
 
 
-def register_sensor_model(model: SensorModel) -> SensorModel:
-    """Add ``model`` to :data:`SENSOR_MODELS` (replacing one of the same name).
+def register_sensor_model(model: SensorModel, *, replace: bool = False) -> SensorModel:
+    """Add ``model`` to :data:`SENSOR_MODELS`.
 
     Parameters
     ----------
     model : SensorModel
         The record to register under its name.
+    replace : bool
+        Replace a model already registered under that name.
 
     Returns
     -------
@@ -131,11 +134,10 @@ def register_sensor_model(model: SensorModel) -> SensorModel:
     ------
     ParameterTypeError
         If ``model`` is not a :class:`SensorModel`.
+    ParameterError
+        If its name is not an identifier or is taken (and not ``replace``).
     """
-    if not isinstance(model, SensorModel):
-        raise ParameterTypeError("sensor model", "a SensorModel record", model)
-    SENSOR_MODELS[model.name] = model
-    return model
+    return SENSOR_MODELS.register(model, replace=replace)
 
 
 def get_sensor_model(name: object) -> SensorModel:
@@ -156,7 +158,7 @@ def get_sensor_model(name: object) -> SensorModel:
     ParameterTypeError, UnknownNameError
         For a name that is not a string or not registered (with the nearest name).
     """
-    return lookup("sensors.model", name, SENSOR_MODELS)
+    return SENSOR_MODELS.lookup(name)
 
 
 @dataclass(frozen=True)

@@ -58,7 +58,8 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ParameterError, ParameterTypeError, UnknownNameError
-from ..validation import bounded, finite, lookup
+from ..registry import Registry
+from ..validation import bounded, finite
 from .cp_surface import CpSurface
 
 __all__ = [
@@ -190,17 +191,31 @@ class DegradationModel:
         return bounded(f"{self.name}.{name}", value, p.low, p.high, unit, closed=True)
 
 
+def _check_degradation(model: DegradationModel) -> None:
+    """Refuse a parameter whose clean value lies outside its valid range, or whose
+    realistic range is not an ordered pair starting inside it."""
+    for p in model.parameters:
+        if not p.low <= p.clean <= p.high or not p.low <= p.realistic[0] <= p.realistic[1]:
+            raise ParameterError(
+                f"{model.name}.{p.name}", f"clean and realistic values in [{p.low}, {p.high}]", p
+            )
+
+
 #: Degradation models by name.
-DEGRADATION_MODELS: dict[str, DegradationModel] = {}
+DEGRADATION_MODELS: Registry[DegradationModel] = Registry(
+    "degradation model", DegradationModel, _check_degradation
+)
 
 
-def register_degradation(model: DegradationModel) -> DegradationModel:
-    """Add ``model`` to :data:`DEGRADATION_MODELS` (replacing one of the same name).
+def register_degradation(model: DegradationModel, *, replace: bool = False) -> DegradationModel:
+    """Add ``model`` to :data:`DEGRADATION_MODELS`.
 
     Parameters
     ----------
     model : DegradationModel
         The record to register under its name.
+    replace : bool
+        Replace a model already registered under that name.
 
     Returns
     -------
@@ -209,17 +224,14 @@ def register_degradation(model: DegradationModel) -> DegradationModel:
 
     Raises
     ------
+    ParameterTypeError
+        If ``model`` is not a :class:`DegradationModel`.
     ParameterError
-        If a parameter's clean value lies outside its valid range, or its realistic range
-        is not an ordered pair starting inside it.
+        If its name is not an identifier or is taken (and not ``replace``), a parameter's
+        clean value lies outside its valid range, or its realistic range is not an ordered
+        pair starting inside it.
     """
-    for p in model.parameters:
-        if not p.low <= p.clean <= p.high or not p.low <= p.realistic[0] <= p.realistic[1]:
-            raise ParameterError(
-                f"{model.name}.{p.name}", f"clean and realistic values in [{p.low}, {p.high}]", p
-            )
-    DEGRADATION_MODELS[model.name] = model
-    return model
+    return DEGRADATION_MODELS.register(model, replace=replace)
 
 
 def get_degradation(name: object) -> DegradationModel:
@@ -242,7 +254,7 @@ def get_degradation(name: object) -> DegradationModel:
     UnknownNameError
         If no model of that name is registered (with the nearest name).
     """
-    return lookup("degradation model", name, DEGRADATION_MODELS)
+    return DEGRADATION_MODELS.lookup(name)
 
 
 @dataclass(frozen=True)

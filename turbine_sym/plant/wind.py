@@ -77,7 +77,8 @@ import numpy as np
 
 from ..errors import InputFileError, ParameterError, ParameterTypeError, UnknownNameError
 from ..io import decode_text, read_regular_file
-from ..validation import bounded, lookup
+from ..registry import Registry
+from ..validation import bounded
 
 __all__ = [
     "FILE_MEAN_TOLERANCE",
@@ -277,16 +278,18 @@ class WindModel:
 
 
 #: Wind models by name.
-WIND_MODELS: dict[str, WindModel] = {}
+WIND_MODELS: Registry[WindModel] = Registry("wind.model", WindModel)
 
 
-def register_wind_model(model: WindModel) -> WindModel:
-    """Add ``model`` to :data:`WIND_MODELS` (replacing one of the same name).
+def register_wind_model(model: WindModel, *, replace: bool = False) -> WindModel:
+    """Add ``model`` to :data:`WIND_MODELS`.
 
     Parameters
     ----------
     model : WindModel
         The record to register under its name.
+    replace : bool
+        Replace a model already registered under that name.
 
     Returns
     -------
@@ -297,11 +300,10 @@ def register_wind_model(model: WindModel) -> WindModel:
     ------
     ParameterTypeError
         If ``model`` is not a :class:`WindModel`.
+    ParameterError
+        If its name is not an identifier or is taken (and not ``replace``).
     """
-    if not isinstance(model, WindModel):
-        raise ParameterTypeError("wind model", "a WindModel record", model)
-    WIND_MODELS[model.name] = model
-    return model
+    return WIND_MODELS.register(model, replace=replace)
 
 
 def get_wind_model(name: object) -> WindModel:
@@ -325,7 +327,7 @@ def get_wind_model(name: object) -> WindModel:
     UnknownNameError
         If no model of that name is registered (with the nearest name).
     """
-    return lookup("wind.model", name, WIND_MODELS)
+    return WIND_MODELS.lookup(name)
 
 
 @dataclass(frozen=True)

@@ -37,8 +37,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..control.esc import LOOP_PARAMETERS, ESCLoop
-from ..validation import lookup
+from ..control.esc import ESCLoop
+from ..registry import Registry
 
 __all__ = ["EXP_RATIO", "RK4_RATIO", "SCHEMES", "Scheme", "choose_scheme", "get_scheme"]
 
@@ -84,15 +84,15 @@ def _symbols(loop: ESCLoop):
         ca.SX.sym("t"),
         ca.SX.sym("h"),
         ca.SX.sym("on"),
-        ca.SX.sym("p", len(LOOP_PARAMETERS)),
+        ca.SX.sym("p", len(loop.parameter_names)),
         ca.SX.sym("u_start", len(loop.exogenous)),
         ca.SX.sym("u_end", len(loop.exogenous)),
     )
 
 
-def _switched(p: ca.SX, on: ca.SX) -> ca.SX:
+def _switched(loop: ESCLoop, p: ca.SX, on: ca.SX) -> ca.SX:
     """``p`` with its ``on`` entry replaced by the step's switch."""
-    i = LOOP_PARAMETERS.index("on")
+    i = loop.parameter_names.index("on")
     return ca.vertcat(p[:i], on, p[i + 1 :])
 
 
@@ -108,7 +108,7 @@ def _step_function(args, x_next, eta) -> ca.Function:
 
 def _build_rk4(loop: ESCLoop) -> ca.Function:
     args = x, t, h, on, p, ua, ub = _symbols(loop)
-    q, um = _switched(p, on), (ua + ub) / 2
+    q, um = _switched(loop, p, on), (ua + ub) / 2
     k1 = loop.rhs(x, t, q, ua)
     k2 = loop.rhs(x + h / 2 * k1, t + h / 2, q, um)
     k3 = loop.rhs(x + h / 2 * k2, t + h / 2, q, um)
@@ -121,7 +121,7 @@ def _jets(loop: ESCLoop) -> ca.Function:
     first two time derivatives along the loop's flow, and the time constants."""
     n = len(loop.state_names)
     x, t = ca.SX.sym("x", n), ca.SX.sym("t")
-    p, u = ca.SX.sym("p", len(LOOP_PARAMETERS)), ca.SX.sym("u", len(loop.exogenous))
+    p, u = ca.SX.sym("p", len(loop.parameter_names)), ca.SX.sym("u", len(loop.exogenous))
     du = ca.SX.sym("du", len(loop.exogenous))
     inputs, constants = loop.filter_inputs(x, t, p, u)
     point = ca.vertcat(x, t, u)
@@ -147,7 +147,7 @@ def _exponential_update(start, value, slope, curvature, curvature_start, D, T):
 
 def _build_exprk4(loop: ESCLoop) -> ca.Function:
     args = x, t, h, on, p, ua, ub = _symbols(loop)
-    q, du = _switched(p, on), (ub - ua) / h
+    q, du = _switched(loop, p, on), (ub - ua) / h
     n = len(loop.state_names)
     fast = [i for i, _ in loop.filters]
     slow = [i for i in range(n) if i not in fast]
@@ -217,7 +217,7 @@ def _lu_solve(a: list[list[ca.SX]], b: ca.SX) -> ca.SX:
 
 def _build_radau2(loop: ESCLoop) -> ca.Function:
     args = x, t, h, on, p, ua, ub = _symbols(loop)
-    q, du = _switched(p, on), (ub - ua) / h
+    q, du = _switched(loop, p, on), (ub - ua) / h
     n = len(loop.state_names)
     A = ((5 / 12, -1 / 12), (3 / 4, 1 / 4))
     c = (1 / 3, 1.0)
@@ -250,32 +250,32 @@ def _build_radau2(loop: ESCLoop) -> ca.Function:
 
 
 #: The schemes by name, in the order :func:`choose_scheme` tries them.
-SCHEMES: dict[str, Scheme] = {
-    s.name: s
-    for s in (
-        Scheme(
-            "rk4",
-            "classical Runge-Kutta, order 4, explicit",
-            _build_rk4,
-            lambda T, h: T.size == 0 or bool(np.min(T) >= RK4_RATIO * h),
-            f"no filter state faster than {RK4_RATIO:g} steps",
-        ),
-        Scheme(
-            "exprk4",
-            "RK4 on the slow states, exact exponential update of the filter states",
-            _build_exprk4,
-            lambda T, h: bool(np.max(T) * EXP_RATIO <= h),
-            f"every filter state at least {EXP_RATIO:g} times faster than the step",
-        ),
-        Scheme(
-            "radau2",
-            "2-stage Radau IIA, order 3, L-stable, three simplified Newton iterations",
-            _build_radau2,
-            lambda T, h: True,
-            "filter states neither slow nor much faster than the step (L-stable scheme)",
-        ),
-    )
-}
+SCHEMES: Registry[Scheme] = Registry("scheme", Scheme)
+for _scheme in (
+    Scheme(
+        "rk4",
+        "classical Runge-Kutta, order 4, explicit",
+        _build_rk4,
+        lambda T, h: T.size == 0 or bool(np.min(T) >= RK4_RATIO * h),
+        f"no filter state faster than {RK4_RATIO:g} steps",
+    ),
+    Scheme(
+        "exprk4",
+        "RK4 on the slow states, exact exponential update of the filter states",
+        _build_exprk4,
+        lambda T, h: bool(np.max(T) * EXP_RATIO <= h),
+        f"every filter state at least {EXP_RATIO:g} times faster than the step",
+    ),
+    Scheme(
+        "radau2",
+        "2-stage Radau IIA, order 3, L-stable, three simplified Newton iterations",
+        _build_radau2,
+        lambda T, h: True,
+        "filter states neither slow nor much faster than the step (L-stable scheme)",
+    ),
+):
+    SCHEMES.register(_scheme)
+del _scheme
 
 
 def get_scheme(name: object) -> Scheme:
@@ -298,7 +298,7 @@ def get_scheme(name: object) -> Scheme:
     UnknownNameError
         If there is none of that name.
     """
-    return lookup("scheme", name, SCHEMES)
+    return SCHEMES.lookup(name)
 
 
 def choose_scheme(time_constants: np.ndarray, h: float) -> Scheme:
