@@ -25,7 +25,7 @@ import turbine_sym
 DOCS = Path(__file__).parents[1] / "docs"
 
 #: The pages whose ``.. code-block:: python`` blocks are run, in order, one namespace each.
-RUNNABLE_PAGES = ("tutorial", "inputs", "sweeps")
+RUNNABLE_PAGES = ("tutorial", "inputs", "sweeps", "model")
 
 RUNNER = """
 import sys, traceback

@@ -9,8 +9,16 @@ exact SymPy linearizations and their proofs, :func:`plant_linearization`,
 first use (``turbine_sym.linear.symbolic`` holds the rest).
 """
 
-__version__ = "0.2.0"
-
+from .control.controller import (
+    CONTROLLERS,
+    AveragedMap,
+    Controller,
+    ControllerParameter,
+    ControllerState,
+    LawSymbols,
+    get_controller,
+    register_controller,
+)
 from .control.esc import ESCLoop, esc_loop
 from .control.objective_system import ObjectiveSystem, objective_system
 from .control.objectives import (
@@ -26,6 +34,7 @@ from .control.settings import ESCSettings
 from .errors import (
     CpFileError,
     InputFileError,
+    NoAveragedMapError,
     NoOptimumError,
     NoSteadyStateError,
     ParameterError,
@@ -81,6 +90,7 @@ from .plant.wind import (
 from .simulation.result import STATUSES, ESCResult, ResultFileError
 from .simulation.simulate import INTEGRATORS, simulate_esc
 from .sweeps import SweepConfig, SweepSummary, open_sweep, read_sweep_config, sweep
+from .version import __version__
 
 #: Exported names whose modules load on first use (they import SymPy).
 _LAZY = {
@@ -121,13 +131,18 @@ def nrel5mw() -> Turbine:
 
 
 __all__ = [
+    "CONTROLLERS",
     "DEGRADATION_MODELS",
     "INTEGRATORS",
     "OBJECTIVES",
     "SENSOR_MODELS",
     "STATUSES",
     "WIND_MODELS",
+    "AveragedMap",
     "ClosedForm",
+    "Controller",
+    "ControllerParameter",
+    "ControllerState",
     "ConvergencePrediction",
     "CpFileError",
     "CpSurface",
@@ -142,7 +157,9 @@ __all__ = [
     "ESCSettings",
     "FilterState",
     "InputFileError",
+    "LawSymbols",
     "Linearization",
+    "NoAveragedMapError",
     "NoOptimumError",
     "NoSteadyStateError",
     "Objective",
@@ -185,6 +202,7 @@ __all__ = [
     "esc_loop",
     "find_optimum",
     "gain_of_tsr",
+    "get_controller",
     "get_objective",
     "linearize",
     "load_turbine",
@@ -204,6 +222,7 @@ __all__ = [
     "read_rosco_cp",
     "read_sweep_config",
     "read_turbine_file",
+    "register_controller",
     "register_degradation",
     "register_objective",
     "register_sensor_model",

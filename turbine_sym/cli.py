@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from .control.controller import CONTROLLERS, ControllerParameter
 from .control.objectives import OBJECTIVES
 from .control.operating_point import OperatingPoint
 from .control.settings import ESCSettings
@@ -45,6 +45,7 @@ from .plant.optimum import find_optimum
 from .plant.turbine import PARAMETER_BOUNDS, Turbine
 from .plant.turbine_file import DEFAULT_TURBINE, implausible, load_turbine, turbines
 from .validation import bounded
+from .version import __version__
 
 __all__ = ["main"]
 
@@ -232,7 +233,11 @@ def _operating_arguments(parser: argparse.ArgumentParser, fields: Sequence[str])
             continue
         if field == "objective":
             help_text += f" Registered: {', '.join(OBJECTIVES)}."
+        if field == "controller":
+            help_text += f" Registered: {', '.join(CONTROLLERS)}."
         parse = {
+            "controller": str,
+            "controller_parameters": _json_object,
             "objective": str,
             "method": str,
             "scheme": str,
@@ -385,6 +390,56 @@ def _optimum_data(model: TurbineModel, V: float) -> dict:
     if "region2_gain_hss_N_m_s2" in turbine.reference:
         data["published_region2_gain_hss"] = turbine.reference["region2_gain_hss_N_m_s2"]
     return data, turbine.limits.flags(omega, power)
+
+
+def _parameter_source(p: ControllerParameter) -> str:
+    """Where a controller parameter's value comes from, for listings."""
+    if p.setting is not None:
+        designed = ", designed for the turbine when unset" if p.designed else ""
+        return f"the setting {p.setting}{designed}"
+    return f"controller_parameters, default {p.default:g}"
+
+
+def _controllers_command(args: argparse.Namespace) -> int:
+    listing = {
+        name: {
+            "description": record.description,
+            "source": record.source,
+            "drives": list(record.drives),
+            "averaged_map": record.averaged is not None,
+            "states": {
+                s.name: {"unit": s.unit, "description": s.description} for s in record.states
+            },
+            "parameters": {
+                p.name: {
+                    "unit": p.unit,
+                    "valid": [p.low, p.high],
+                    "default": p.default,
+                    "designed": p.designed,
+                    "setting": p.setting,
+                    "from": _parameter_source(p),
+                    "description": p.description,
+                }
+                for p in record.parameters
+            },
+        }
+        for name, record in CONTROLLERS.items()
+    }
+    if args.json:
+        print(json.dumps(listing))
+        return 0
+    for name, entry in listing.items():
+        averaged = "averaged prediction" if entry["averaged_map"] else "no averaged prediction"
+        print(f"{name}: {entry['description']} (drives {', '.join(entry['drives'])}; {averaged})")
+        for state, s in entry["states"].items():
+            print(f"    state {state} ({s['unit']}): {s['description']}")
+        for parameter, p in entry["parameters"].items():
+            print(
+                f"    parameter {parameter} ({p['unit']}): {p['description']}; valid "
+                f"{p['valid'][0]:g} to {p['valid'][1]:g}; from {p['from']}"
+            )
+        print(f"    source: {entry['source']}")
+    return 0
 
 
 def _degradation_command(args: argparse.Namespace) -> int:
@@ -681,6 +736,13 @@ def _parser() -> argparse.ArgumentParser:
         dest="command", required=True, parser_class=_Parser, metavar="COMMAND"
     )
     _subcommand(commands, "turbines", _turbines_command, "list the bundled turbines", turbine=False)
+    _subcommand(
+        commands,
+        "controllers",
+        _controllers_command,
+        "list the registered controllers: states, parameters, units, sources",
+        turbine=False,
+    )
     _subcommand(
         commands,
         "degradation",

@@ -1,25 +1,27 @@
-"""The dither-demodulation extremum seeking loop around the plant, as parametric CasADi functions.
+"""A registered controller closed around the plant, as parametric CasADi functions.
 
-Loop, with ``tau = t - t_on`` the time since switch-on and ``on`` = 1 after it::
+The loop's state is the rotor speed ``w``, the objective's filter states, then the
+controller's states (:mod:`~turbine_sym.control.controller`; the paper's dither-demodulation
+ESC, ``"esc"``, by default: :mod:`~turbine_sym.control.dither_demodulation`). At every instant
+the controller's ``command`` sets the torque gain ``K`` (and the pitch, for a controller that
+drives it), the objective ``J = objective(w, filter states, K) / scale`` (or its log, see the
+objective registry) is evaluated, and the controller's ``rates`` move its states.
 
-    K        = K_tilde + on Ad sin(wd tau)                  torque gain fed to the K w^2 law
-    J        = objective(w, filter states, K) / scale       (or its log), see the registry
-    dz/dt    = wH (J - z),          y_H = J - z             high-pass s / (s + wH)
-    dx_L/dt  = wL (on y_H sin(wd tau + psi) - x_L)          demodulation, low-pass wL / (s + wL)
-    dK_tilde/dt = on kappa x_L                              integrator
-
-The dither starts at zero phase at switch-on, so ``K`` is continuous there. Every setting is
-an input of the functions (:data:`LOOP_PARAMETERS`), so one loop per turbine and objective
-serves every run and every sweep; :func:`loop_parameters` maps settings to that vector. The
-wind speed is an exogenous input (:data:`EXOGENOUS`), so it may vary in time; a loop built for a
-degradation model (:mod:`~turbine_sym.plant.degradation`) takes that model's parameters as
-further exogenous inputs, its Cp degraded by them as they change; a loop built with sensor
-noise (``noise=True``) takes the noises of the measured signals last (:data:`NOISE_INPUTS`):
-the objective sees ``w + n_w`` and ``P_g + n_P``, the plant the true signals.
+Every setting is an input of the functions: the parameter vector ``p`` holds the controller's
+parameters, then the loop's own (:data:`~turbine_sym.control.controller.LOOP_OWN_PARAMETERS`),
+in the order of ``ESCLoop.parameter_names``, so one loop per turbine, controller and
+objective serves every run and every sweep; :func:`loop_parameters` maps settings to that
+vector. The wind speed is an exogenous input (:data:`EXOGENOUS`), so it may vary in time; a
+loop built for a degradation model (:mod:`~turbine_sym.plant.degradation`) takes that model's
+parameters as further exogenous inputs, its Cp degraded by them as they change; a loop built
+with sensor noise (``noise=True``) takes the noises of the measured signals last
+(:data:`NOISE_INPUTS`): the objective sees ``w + n_w`` and ``P_g + n_P``, the plant the true
+signals.
 
 A loop built for one fixed pitch (``esc_loop(..., pitch=beta)``) evaluates the Cp surface
 through its slice at that pitch (:mod:`~turbine_sym.plant.cp_slice`): the same spline, cheaper
-in compiled code; its ``beta`` parameter is then unused.
+in compiled code; its ``beta`` parameter is then unused. A controller that drives the pitch
+always gets the 2-D surface.
 """
 
 from __future__ import annotations
@@ -35,6 +37,8 @@ from ..errors import ParameterError
 from ..plant.cp_slice import cp_slice
 from ..plant.degradation import DegradationModel, DegradedSurface, get_degradation
 from ..plant.model import TurbineModel
+from . import dither_demodulation  # noqa: F401  (registers the default controller)
+from .controller import LOOP_OWN_PARAMETERS, Controller, LawSymbols, get_controller
 from .objective_system import objective_signals, objective_value
 from .objectives import FilterState, Objective, get_objective
 from .sensors import NOISE_CHANNELS
@@ -42,29 +46,13 @@ from .settings import ESCSettings
 
 __all__ = [
     "EXOGENOUS",
-    "LOOP_PARAMETERS",
     "NOISE_INPUTS",
     "ESCLoop",
     "esc_loop",
+    "loop_at_pitch",
     "loop_parameters",
     "loop_surface",
 ]
-
-#: The loop's parameters, in order (SI units, psi in rad, ``on`` 0 or 1).
-LOOP_PARAMETERS = (
-    "omega_d",
-    "amplitude",
-    "psi",
-    "kappa",
-    "omega_h",
-    "omega_l",
-    "beta",
-    "Td",
-    "Kd",
-    "objective_scale",
-    "t_on",
-    "on",
-)
 
 #: The loop's exogenous inputs, in order (a loop built for a degradation model appends that
 #: model's parameters).
@@ -74,26 +62,28 @@ EXOGENOUS = ("V",)
 #: (rad/s, W), in the order of :data:`~turbine_sym.control.sensors.NOISE_CHANNELS`.
 NOISE_INPUTS = tuple(f"{channel}_noise" for channel in NOISE_CHANNELS)
 
-#: The loop's own states after the plant and the objective's filters.
-CONTROLLER_STATES = ("z_high_pass", "x_low_pass", "K_tilde")
-
 
 @dataclass(frozen=True)
 class ESCLoop:
-    """The closed loop of one objective around one turbine.
+    """The closed loop of one controller and objective around one turbine.
 
     Parameters
     ----------
+    controller : Controller
+        The controller's registry record.
     objective : Objective
-        The registry record.
+        The objective's registry record.
     log_power : bool
-        Whether the ESC is fed ``log(J)``.
+        Whether the controller is fed ``log(J)``.
     state_names : tuple of str
-        ``("w", *filter states, "z_high_pass", "x_low_pass", "K_tilde")``.
+        ``("w", *filter states, *controller states)``.
+    parameter_names : tuple of str
+        The parameters ``p``: the controller's, then
+        :data:`~turbine_sym.control.controller.LOOP_OWN_PARAMETERS`.
     filters : tuple of (int, FilterState)
         The objective's filter states with their index in the state vector.
     rhs : casadi.Function
-        ``(x, t [s], p, u) -> dx_dt``, ``p`` in :data:`LOOP_PARAMETERS` order, ``u`` in
+        ``(x, t [s], p, u) -> dx_dt``, ``p`` in ``parameter_names`` order, ``u`` in
         ``exogenous`` order.
     signals : casadi.Function
         ``(x, t, p, u) -> (K [N m s^2], J [objective units], P_r [W], P_g [W])``.
@@ -102,7 +92,7 @@ class ESCLoop:
         order: each filter's ``u`` and ``T`` (s) of ``dx/dt = (u - x) / T``.
     pitch : float or None
         The fixed pitch (rad) the Cp surface is sliced at, or None (the 2-D surface, the
-        pitch a parameter).
+        pitch a parameter or driven by the controller).
     exogenous : tuple of str
         The exogenous inputs ``u``: :data:`EXOGENOUS`, then the degradation's parameters, then
         (with noise) :data:`NOISE_INPUTS`.
@@ -112,9 +102,11 @@ class ESCLoop:
         Whether the measured signals carry the noise inputs.
     """
 
+    controller: Controller
     objective: Objective
     log_power: bool
     state_names: tuple[str, ...]
+    parameter_names: tuple[str, ...]
     filters: tuple[tuple[int, FilterState], ...]
     rhs: ca.Function
     signals: ca.Function
@@ -124,14 +116,28 @@ class ESCLoop:
     degradation: str | None = None
     noise: bool = False
 
+    @property
+    def key(self) -> tuple:
+        """What identifies the loop's functions: controller, objective, log power, pitch,
+        degradation and noise (part of every cache key of what is built from it).
+        """
+        return (
+            self.controller,
+            self.objective,
+            self.log_power,
+            self.pitch,
+            self.degradation,
+            self.noise,
+        )
+
 
 def loop_parameters(settings: ESCSettings, model: TurbineModel, *, on: float) -> np.ndarray:
-    """The parameter vector of the loop for ``settings``.
+    """The parameter vector of the loop of ``settings.controller`` for ``settings``.
 
     Parameters
     ----------
     settings : ESCSettings
-        Resolved settings (amplitude and kappa set).
+        Resolved settings (every designed controller parameter set).
     model : TurbineModel
         The turbine (for its fine pitch when ``settings.pitch_deg`` is None).
     on : float
@@ -140,35 +146,36 @@ def loop_parameters(settings: ESCSettings, model: TurbineModel, *, on: float) ->
     Returns
     -------
     numpy.ndarray
-        The values of :data:`LOOP_PARAMETERS`, in order (SI units, psi in rad).
+        The controller's parameters, then
+        :data:`~turbine_sym.control.controller.LOOP_OWN_PARAMETERS`, in order (SI units,
+        psi in rad).
 
     Raises
     ------
     ParameterError
-        If the amplitude or kappa is unset (see
+        If a designed parameter (the classic ESC's amplitude or kappa) is unset (see
         :func:`~turbine_sym.linear.design.resolve_settings`).
     """
-    if not settings.is_resolved:
+    controller = get_controller(settings.controller)
+    values = controller.values(settings)
+    unset = [name for name, value in values.items() if value is None]
+    if unset:
         raise ParameterError(
-            "amplitude/kappa",
-            "both set (resolve_settings fills them for a turbine)",
-            (settings.amplitude, settings.kappa),
+            "/".join(unset),
+            "set (resolve_settings designs them for a turbine)",
+            tuple(values[n] for n in unset),
         )
-    values = {
-        "omega_d": settings.omega_d,
-        "amplitude": settings.amplitude,
-        "psi": settings.psi,
-        "kappa": settings.kappa,
-        "omega_h": settings.high_pass_corner,
-        "omega_l": settings.low_pass_corner,
-        "beta": settings.operating_point.pitch(model.turbine),
-        "Td": settings.Td,
-        "Kd": settings.Kd,
-        "objective_scale": settings.objective_scale,
-        "t_on": settings.t_on,
-        "on": on,
-    }
-    return np.array([values[name] for name in LOOP_PARAMETERS], dtype=float)
+    values.update(
+        {
+            "beta": settings.operating_point.pitch(model.turbine),
+            "Td": settings.Td,
+            "Kd": settings.Kd,
+            "objective_scale": settings.objective_scale,
+            "t_on": settings.t_on,
+            "on": on,
+        }
+    )
+    return np.array([values[n] for n in (*controller.parameter_names, *LOOP_OWN_PARAMETERS)])
 
 
 def esc_loop(
@@ -176,11 +183,12 @@ def esc_loop(
     objective: str,
     log_power: bool = False,
     *,
+    controller: str = "esc",
     pitch: float | None = None,
     degradation: str | None = None,
     noise: bool = False,
 ) -> ESCLoop:
-    """The ESC loop of ``objective`` around ``model`` (built once per model and objective).
+    """The loop of ``controller`` on ``objective`` around ``model`` (built once per model).
 
     Parameters
     ----------
@@ -189,9 +197,12 @@ def esc_loop(
     objective : str
         A registered objective.
     log_power : bool
-        Feed ``log(J)`` to the ESC.
+        Feed ``log(J)`` to the controller.
+    controller : str
+        A registered controller (default ``"esc"``, the paper's).
     pitch : float, optional
-        Build the loop for this fixed pitch (rad), with the Cp surface sliced there.
+        Build the loop for this fixed pitch (rad), with the Cp surface sliced there; ignored
+        for a controller that drives the pitch.
     degradation : str, optional
         A registered degradation model whose parameters become exogenous inputs after the
         wind speed, degrading the turbine's surface as they change; None: the surface as it
@@ -205,12 +216,45 @@ def esc_loop(
         The loop, cached on ``model`` (the same object for the same arguments).
     """
     record = get_objective(objective)
+    law = get_controller(controller)
+    if "pitch" in law.drives:
+        pitch = None
     degraded = None if degradation is None else get_degradation(degradation)
-    key = ("esc_loop", record, log_power, pitch, degradation, noise)
+    key = ("esc_loop", law, record, log_power, pitch, degradation, noise)
     if key not in model.cache:
         surface = loop_surface(model, pitch, degradation)
-        model.cache[key] = _build(model, record, log_power, surface, pitch, degraded, noise)
+        model.cache[key] = _build(model, law, record, log_power, surface, pitch, degraded, noise)
     return model.cache[key]
+
+
+def loop_at_pitch(model: TurbineModel, loop: ESCLoop, pitch: float) -> ESCLoop:
+    """``loop`` rebuilt for a fixed pitch (the compiled paths bake it into their code).
+
+    Parameters
+    ----------
+    model : TurbineModel
+        The turbine.
+    loop : ESCLoop
+        A loop of the controller, objective, log-power option, degradation and noise
+        inputs wanted.
+    pitch : float
+        The fixed pitch (rad).
+
+    Returns
+    -------
+    ESCLoop
+        The same loop with the Cp surface sliced at ``pitch`` (the 2-D surface for a
+        controller that drives the pitch).
+    """
+    return esc_loop(
+        model,
+        loop.objective.name,
+        loop.log_power,
+        controller=loop.controller.name,
+        pitch=pitch,
+        degradation=loop.degradation,
+        noise=loop.noise,
+    )
 
 
 def loop_surface(
@@ -276,6 +320,7 @@ def _pitch_slice(surface, pitch: float) -> Callable:
 
 def _build(
     model: TurbineModel,
+    controller: Controller,
     objective: Objective,
     log_power: bool,
     surface: Callable[[Mapping[str, Any]], Callable | None],
@@ -283,7 +328,8 @@ def _build(
     degraded: DegradationModel | None,
     noise: bool,
 ) -> ESCLoop:
-    names = ("w", *objective.state_names, *CONTROLLER_STATES)
+    names = ("w", *objective.state_names, *controller.state_names)
+    parameter_names = (*controller.parameter_names, *LOOP_OWN_PARAMETERS)
     exogenous = (
         EXOGENOUS
         + (() if degraded is None else degraded.parameter_names)
@@ -291,18 +337,25 @@ def _build(
     )
     x = ca.SX.sym("x", len(names))
     t = ca.SX.sym("t")
-    p = ca.SX.sym("p", len(LOOP_PARAMETERS))
+    p = ca.SX.sym("p", len(parameter_names))
     u = ca.SX.sym("u", len(exogenous))
     state = dict(zip(names, ca.vertsplit(x), strict=True))
-    par = dict(zip(LOOP_PARAMETERS, ca.vertsplit(p), strict=True))
+    par = dict(zip(parameter_names, ca.vertsplit(p), strict=True))
     inputs = dict(zip(exogenous, ca.vertsplit(u), strict=True))
     V = inputs["V"]
     cp = surface(inputs)
 
-    tau = t - par["t_on"]
-    gain = state["K_tilde"] + par["on"] * par["amplitude"] * ca.sin(par["omega_d"] * tau)
+    law = LawSymbols(
+        states={n: state[n] for n in controller.state_names},
+        parameters={n: par[n] for n in controller.parameter_names},
+        tau=t - par["t_on"],
+        on=par["on"],
+    )
+    command = controller.command(law)
+    gain = command["K"]
+    blade_pitch = command["pitch"] if "pitch" in controller.drives else par["beta"]
     filters = {name: state[name] for name in objective.state_names}
-    point = (gain, V, par["beta"], par["Td"], par["Kd"])
+    point = (gain, V, blade_pitch, par["Td"], par["Kd"])
     true = objective_signals(model, objective, state["w"], filters, *point, cp=cp)
     measured = None
     if noise:
@@ -314,24 +367,18 @@ def _build(
         model, objective, state["w"], filters, *point, measured=measured, cp=cp
     )
     J = objective_value(objective.power(signals), log_power, par["objective_scale"])
-    high_passed = J - state["z_high_pass"]
-    demodulation = ca.sin(par["omega_d"] * tau + par["psi"])
-    rates = {
-        "w": true["dw_dt"],
-        "z_high_pass": par["omega_h"] * high_passed,
-        "x_low_pass": par["omega_l"]
-        * (par["on"] * high_passed * demodulation - state["x_low_pass"]),
-        "K_tilde": par["on"] * par["kappa"] * state["x_low_pass"],
-    }
+    rates = {"w": true["dw_dt"], **controller.rates(law, J)}
     inputs = [f.input(signals) for f in objective.filters]
     constants = [f.time_constant(signals) for f in objective.filters]
     for f in objective.filters:
         rates[f.name] = f.rate(signals)
     args, labels = [x, t, p, u], ["x", "t", "p", "u"]
     return ESCLoop(
+        controller=controller,
         objective=objective,
         log_power=log_power,
         state_names=names,
+        parameter_names=parameter_names,
         filters=tuple((names.index(f.name), f) for f in objective.filters),
         rhs=ca.Function(
             "esc_rhs", args, [ca.vertcat(*(rates[n] for n in names))], labels, ["dx_dt"]

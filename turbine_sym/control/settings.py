@@ -30,6 +30,7 @@ from ..io import DuplicateKeyError, read_text_file, unique_keys
 from ..plant.degradation import DegradationSchedule
 from ..plant.wind import Wind
 from ..validation import bounded, check_keys, finite, long_integer
+from .controller import get_controller
 from .objectives import parse_objective
 from .operating_point import OperatingPoint
 from .sensors import Sensors
@@ -71,6 +72,13 @@ class ESCSettings:
 
     Parameters
     ----------
+    controller : str
+        The controller, a name in :data:`turbine_sym.CONTROLLERS`: ``"esc"`` (the paper's
+        dither-demodulation ESC, whose parameters are the flat settings ``omega_d``,
+        ``amplitude``, ``psi_deg``, ``kappa``, ``omega_h``, ``omega_l``), ...
+    controller_parameters : mapping or None
+        Values of the controller's parameters that are not flat settings (name -> value, SI
+        units); those left out take their defaults. Kept as a tuple of (name, value) pairs.
     objective : str
         What the ESC maximizes, a name in :data:`turbine_sym.OBJECTIVES`: Pr (aerodynamic
         power), Pg (generator power), Prhat (estimated aerodynamic power), ...
@@ -142,6 +150,8 @@ class ESCSettings:
         measurements.
     """
 
+    controller: str = "esc"
+    controller_parameters: tuple[tuple[str, float], ...] | None = None
     objective: str = "Pr"
     log_power: bool = False
     omega_d: float = 0.1
@@ -170,6 +180,17 @@ class ESCSettings:
     sensors: Sensors | None = None
 
     def __post_init__(self) -> None:
+        controller = get_controller(self.controller)
+        given = self.controller_parameters
+        if given is not None:
+            if not isinstance(given, Mapping | tuple):
+                raise ParameterTypeError(
+                    "controller_parameters", "a mapping of parameter names to values", given
+                )
+            checked = controller.check_parameters(dict(given))
+            object.__setattr__(
+                self, "controller_parameters", tuple(checked.items()) if checked else None
+            )
         object.__setattr__(self, "objective", parse_objective(self.objective))
         if not isinstance(self.log_power, bool):
             raise ParameterTypeError("log_power", "true or false", self.log_power)
@@ -244,8 +265,11 @@ class ESCSettings:
 
     @property
     def is_resolved(self) -> bool:
-        """Whether ``amplitude`` and ``kappa`` are set (a run needs both)."""
-        return self.amplitude is not None and self.kappa is not None
+        """Whether every parameter of the controller has a value (for the classic ESC:
+        ``amplitude`` and ``kappa`` are set); a run needs all.
+        """
+        values = get_controller(self.controller).values(self)
+        return all(value is not None for value in values.values())
 
     def replace(self, **changes: object) -> ESCSettings:
         """A copy with some settings changed, validated again.
@@ -280,6 +304,8 @@ class ESCSettings:
             forms (or None). JSON-ready.
         """
         data = asdict(self)
+        given = self.controller_parameters
+        data["controller_parameters"] = None if given is None else dict(given)
         for name in ("degradation", "wind", "sensors"):
             value = getattr(self, name)
             data[name] = None if value is None else value.as_dict()

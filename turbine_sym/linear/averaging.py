@@ -22,8 +22,10 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
+from ..control.controller import AveragedMap, get_controller
+from ..control.dither_demodulation import require_dither_demodulation
 from ..control.settings import ESCSettings
-from ..errors import NoSteadyStateError
+from ..errors import NoAveragedMapError, NoSteadyStateError
 from ..plant.model import TurbineModel
 from ..plant.steady_state import largest_steady_gain
 from ..validation import positive
@@ -43,6 +45,7 @@ __all__ = [
     "STEADY_MARGIN",
     "ConvergenceMap",
     "ConvergencePrediction",
+    "averaged_map",
     "averaged_response",
     "best_phase",
     "convergence_map",
@@ -314,6 +317,31 @@ def _or_none(value: float) -> float | None:
     return None if math.isnan(value) else float(value)
 
 
+def averaged_map(settings: ESCSettings) -> AveragedMap:
+    """The averaged map of the run's controller, for the averaged analyses.
+
+    Parameters
+    ----------
+    settings : ESCSettings
+        The settings (``controller``).
+
+    Returns
+    -------
+    AveragedMap
+        Its record.
+
+    Raises
+    ------
+    NoAveragedMapError
+        If averaging theory does not cover the controller (it has no averaged map): its
+        runs are to be judged in the time domain.
+    """
+    controller = get_controller(settings.controller)
+    if controller.averaged is None:
+        raise NoAveragedMapError(controller.name)
+    return controller.averaged
+
+
 def predict_convergence(
     model: TurbineModel,
     settings: ESCSettings,
@@ -349,18 +377,19 @@ def predict_convergence(
         ``K_tilde(0)`` and the averaged trajectory.
     """
     K_star = positive("K_star", K_star)
+    averaged = averaged_map(settings)
     settings, origin = resolve_settings(model, settings, K_star=K_star)
     K_range = search_range(model, settings, K_star, K_range)
-    rotation = np.exp(-1j * settings.psi)
+    parameters = get_controller(settings.controller).values(settings)
 
     def g_of(gains: np.ndarray) -> np.ndarray:
-        return np.real(averaged_response(model, settings, gains) * rotation)
+        return averaged.drive(parameters, averaged_response(model, settings, gains))
 
     grid = K_star * np.linspace(*K_range, points)
     g = g_of(grid)
     sign_change = np.flatnonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)
     stable, unstable, taus = [], [], []
-    gain_factor = settings.kappa * settings.amplitude / 2
+    gain_factor = averaged.gain(parameters)
     for i in sign_change:
         root = brentq(lambda k: g_of(np.array([k]))[0], grid[i], grid[i + 1], xtol=1e-10 * K_star)
         slope = (g_of(np.array([root * (1 + _DK)]))[0] - g_of(np.array([root * (1 - _DK)]))[0]) / (
@@ -456,6 +485,7 @@ def best_phase(
         ``P_r_hat`` whose exact psi sits near the edge of stability) and
         ``psi_fastest_deg`` (``arg(-dH/dK)``, the fastest local convergence, deg).
     """
+    require_dither_demodulation(settings, "best_phase")
     h = averaged_response(model, settings, K_star * np.array([1 - _DK, 1.0, 1 + _DK]))
     slope = (h[2] - h[0]) / (2 * _DK * K_star)
     degenerate = abs(h[1]) <= 1e-9 * abs(slope) * K_star
@@ -563,6 +593,7 @@ def convergence_map(
     ConvergenceMap
         ``K_inf / K*`` of shape ``(len(omega_d), len(psi_deg))``, NaN for runaway.
     """
+    require_dither_demodulation(settings, "convergence_map")
     grid = K_star * np.linspace(*search_range(model, settings, K_star, K_range), points)
     A, B, C, D, _ = objective_matrices(
         model,

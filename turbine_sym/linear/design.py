@@ -26,7 +26,10 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..control.controller import get_controller
+from ..control.dither_demodulation import DITHER_DEMODULATION, require_dither_demodulation
 from ..control.settings import ESCSettings
+from ..errors import ParameterError
 from ..plant.model import TurbineModel
 from ..validation import positive
 from .linearization import (
@@ -191,6 +194,7 @@ def design_esc(
         The amplitude and kappa, with the ripples, dither loss and curvature the averaged
         model expects at K*.
     """
+    require_dither_demodulation(settings, "design_esc")
     K_star = positive("K_star", K_star)
     amplitude = positive("amplitude_fraction", amplitude_fraction) * K_star
     tau = positive("time_constant", time_constant)
@@ -313,6 +317,8 @@ def resolve_settings(
         ``{"amplitude": ..., "kappa": ...}``: where each came from, ``"given"``,
         ``"published for <turbine> at V = <V> m/s"`` or ``"designed (...)"``.
     """
+    if settings.controller != DITHER_DEMODULATION.name:
+        return _resolved_without_design(settings)
     if settings.is_resolved:
         return settings, {"amplitude": "given", "kappa": "given"}
     turbine = model.turbine
@@ -342,3 +348,23 @@ def resolve_settings(
         # kappa was designed for the design amplitude; rescale it to the given one.
         values["kappa"] = design.kappa * design.amplitude / values["amplitude"]
     return settings.replace(**values), origin
+
+
+def _resolved_without_design(settings: ESCSettings) -> tuple[ESCSettings, dict[str, str]]:
+    """The settings of a controller without a design rule, and where each of its free
+    parameters came from; refused if one that must be designed is unset."""
+    controller = get_controller(settings.controller)
+    given = dict(settings.controller_parameters or ())
+    unset = [n for n, value in controller.values(settings).items() if value is None]
+    if unset:
+        raise ParameterError(
+            "controller_parameters",
+            f"values for {', '.join(unset)} (controller {controller.name!r} has no design rule)",
+            given,
+        )
+    origin = {
+        p.name: "given" if p.name in given else "default"
+        for p in controller.parameters
+        if p.setting is None
+    }
+    return settings, origin

@@ -19,9 +19,9 @@ import logging
 import re
 from pathlib import Path
 
-from .. import __version__
 from ..control.settings import ESCSettings
 from ..plant.model import TurbineModel
+from ..version import __version__
 from .result import ESCResult, ResultFileError
 from .simulate import simulate_esc
 

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..control.esc import LOOP_PARAMETERS, ESCLoop, esc_loop
+from ..control.esc import ESCLoop, loop_at_pitch
 from ..control.settings import ESCSettings
 from ..errors import ParameterError
 from ..plant.model import TurbineModel
@@ -136,12 +136,13 @@ def _chunk_function(model: TurbineModel, loop: ESCLoop, scheme: Scheme) -> ca.Fu
     n, n_u = len(loop.state_names), len(loop.exogenous)
     x0 = ca.MX.sym("x0", n)
     t, h, on = (ca.MX.sym(name, 1, CHUNK) for name in ("t", "h", "on"))
-    p = ca.MX.sym("p", len(LOOP_PARAMETERS))
+    p = ca.MX.sym("p", len(loop.parameter_names))
     ua, ub = ca.MX.sym("u_start", n_u, CHUNK), ca.MX.sym("u_end", n_u, CHUNK)
     X, eta = chunk(x0, t, h, on, ca.repmat(p, 1, CHUNK), ua, ub)
     V = ub[loop.exogenous.index("V"), :]
     tsr = model.tip_speed_ratio.map(CHUNK)(X[loop.state_names.index("w"), :], V)
-    name = f"esc_{loop.objective.name}{'_log' if loop.log_power else ''}_{scheme.name}"
+    log = "_log" if loop.log_power else ""
+    name = f"{loop.controller.name}_{loop.objective.name}{log}_{scheme.name}"
     return ca.Function(
         name,
         [x0, t, h, on, p, ua, ub],
@@ -175,24 +176,9 @@ def fast_function(
     built : bool
         Whether this call built it (False: it was in ``model.cache``).
     """
-    loop = esc_loop(
-        model,
-        loop.objective.name,
-        loop.log_power,
-        pitch=pitch,
-        degradation=loop.degradation,
-        noise=loop.noise,
-    )
+    loop = loop_at_pitch(model, loop, pitch)
     record = get_scheme(scheme)
-    key = (
-        "fast_function",
-        loop.objective,
-        loop.log_power,
-        pitch,
-        loop.degradation,
-        loop.noise,
-        record.name,
-    )
+    key = ("fast_function", *loop.key, record.name)
     if key in model.cache:
         return model.cache[key], False
     started = time.perf_counter()
@@ -246,10 +232,10 @@ class _Buffers:
     """The compiled function's arguments and results as numpy arrays bound once
     (``Function.buffer``): one call costs microseconds of overhead."""
 
-    def __init__(self, function: ca.Function, n: int, n_u: int) -> None:
+    def __init__(self, function: ca.Function, n: int, n_p: int, n_u: int) -> None:
         self.x0 = np.zeros(n)
         self.t, self.h, self.on = np.zeros(CHUNK), np.zeros(CHUNK), np.zeros(CHUNK)
-        self.p = np.zeros(len(LOOP_PARAMETERS))
+        self.p = np.zeros(n_p)
         self.u_start, self.u_end = np.zeros((CHUNK, n_u)), np.zeros((CHUNK, n_u))
         self.X, self.eta, self.tsr = np.zeros((CHUNK, n)), np.zeros(CHUNK), np.zeros(CHUNK)
         self._buffer, self._evaluate = function.buffer()
@@ -330,7 +316,9 @@ def integrate_fast(problem: RunProblem) -> Integration:
     steps = _steps(problem, h)
     total = steps.t.size
     states = np.empty((total, problem.x0.size))
-    buffers = _Buffers(fast.compiled.function, problem.x0.size, len(loop.exogenous))
+    buffers = _Buffers(
+        fast.compiled.function, problem.x0.size, len(loop.parameter_names), len(loop.exogenous)
+    )
     buffers.p[:] = problem.parameters(1.0)
     x, done, halvings = problem.x0, 0, 0
     status, message = "ok", ""

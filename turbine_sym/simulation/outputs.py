@@ -13,7 +13,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from ..control.esc import LOOP_PARAMETERS, ESCLoop, esc_loop
+from ..control.esc import ESCLoop, loop_at_pitch
 from .compiled import Compiled, compile_function
 from .problem import RunProblem
 
@@ -27,12 +27,13 @@ def _block_function(loop: ESCLoop) -> ca.Function:
     n = len(loop.state_names)
     x = ca.MX.sym("x", n, BLOCK)
     t, on = ca.MX.sym("t", 1, BLOCK), ca.MX.sym("on", 1, BLOCK)
-    p = ca.MX.sym("p", len(LOOP_PARAMETERS))
+    p = ca.MX.sym("p", len(loop.parameter_names))
     u = ca.MX.sym("u", len(loop.exogenous), BLOCK)
-    i = LOOP_PARAMETERS.index("on")
+    i = loop.parameter_names.index("on")
     parameters = ca.vertcat(ca.repmat(p[:i], 1, BLOCK), on, ca.repmat(p[i + 1 :], 1, BLOCK))
     values = loop.signals.map(BLOCK)(x, t, parameters, u)
-    name = f"signals_{loop.objective.name}{'_log' if loop.log_power else ''}"
+    log = "_log" if loop.log_power else ""
+    name = f"signals_{loop.controller.name}_{loop.objective.name}{log}"
     return ca.Function(
         name, [x, t, on, p, u], [ca.vertcat(*values)], ["x", "t", "on", "p", "u"], ["signals"]
     )
@@ -54,15 +55,8 @@ def signal_function(problem: RunProblem) -> tuple[Compiled, float]:
         The time this call spent building it (s); 0 when it existed.
     """
     pitch = problem.settings.operating_point.pitch(problem.model.turbine)
-    loop = esc_loop(
-        problem.model,
-        problem.loop.objective.name,
-        problem.loop.log_power,
-        pitch=pitch,
-        degradation=problem.loop.degradation,
-        noise=problem.loop.noise,
-    )
-    key = ("output_signals", loop.objective, loop.log_power, pitch, loop.degradation, loop.noise)
+    loop = loop_at_pitch(problem.model, problem.loop, pitch)
+    key = ("output_signals", *loop.key)
     cache = problem.model.cache
     if key in cache:
         return cache[key], 0.0

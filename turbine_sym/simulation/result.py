@@ -33,6 +33,7 @@ import numpy as np
 from ..control.settings import ESCSettings
 from ..errors import ParameterError, TurbineSymError
 from ..io import atomic_write
+from ..version import __version__
 
 __all__ = [
     "FORMAT",
@@ -94,9 +95,10 @@ class ESCResult:
     states : numpy.ndarray, shape (len(t), n)
         State trajectories, columns named by ``state_names``.
     state_names : tuple of str
-        ``w`` (rad/s), the objective's filter states, ``z_high_pass`` and ``x_low_pass``
-        (objective units) and ``K_tilde`` (N m s^2); a sampled controller's are ``w``, the
-        filter states and its own (:data:`~turbine_sym.simulation.sampled.STATES`).
+        ``w`` (rad/s), the objective's filter states and the controller's (the classic ESC:
+        ``z_high_pass`` and ``x_low_pass`` in objective units, ``K_tilde`` in N m s^2); a
+        sampled controller's are those of
+        :func:`~turbine_sym.simulation.sampled.sampled_state_names`.
     K : numpy.ndarray
         Torque gain with dither (N m s^2).
     J : numpy.ndarray
@@ -382,8 +384,6 @@ class ESCResult:
             names, status, t_stop, message, integrator, settings_origin and flags;
             JSON-ready.
         """
-        from .. import __version__
-
         return {
             "format": FORMAT,
             "version": __version__,

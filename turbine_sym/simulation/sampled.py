@@ -14,13 +14,17 @@ What the controller sees and does at each sample ``t_k``, in order:
    exactly, and at low frequency the estimate lags like a continuous one with ``Td + Ts / 2``
    (phase ``90 deg - w (Td + Ts / 2)``; the continuous one ``90 deg - w Td``);
 3. it evaluates the objective ``J[k]`` (or its log) from them;
-4. high-pass and low-pass filters of the ESC by Tustin's rule, as ROSCO's ``HPFilter`` and
-   ``LPFilter`` discretize theirs: DC gains exact (0 and 1), the response at ``w`` that of
-   the continuous filter at ``(2 / Ts) tan(w Ts / 2)`` (relative error ``(w Ts)^2 / 12``,
-   1e-7 at wd = 0.1 rad/s and Ts = 0.01 s); demodulation ``sin(wd (t_k - t_on) + psi)``;
-5. the integrator ``K_tilde[k] = K_tilde[k-1] + on kappa Ts x_L[k]`` (backward Euler, exact
-   gain at DC) and the gain ``K[k] = K_tilde[k] + on Ad sin(wd (t_k - t_on))``, held until
-   ``t_{k+1}`` (a zero-order hold: a delay of ``Ts / 2`` on average, phase ``-wd Ts / 2``).
+4. it updates the controller's states by the trapezoidal rule applied to the controller's
+   own continuous law (:func:`~turbine_sym.control.controller.discrete_update`; derived, not
+   written again), which for the classic ESC is Tustin's rule on its high-pass and low-pass
+   filters, as ROSCO's ``HPFilter`` and ``LPFilter`` discretize theirs (DC gains exact, the
+   response at ``w`` that of the continuous filter at ``(2 / Ts) tan(w Ts / 2)``, relative
+   error ``(w Ts)^2 / 12``, 1e-7 at wd = 0.1 rad/s and Ts = 0.01 s), and the trapezoidal
+   integrator ``K_tilde[k] = K_tilde[k-1] + (Ts / 2) kappa (on[k-1] x_L[k-1] + on[k] x_L[k])``
+   (exact gain at DC); demodulation ``sin(wd (t_k - t_on) + psi)``;
+5. it sets the inputs it drives from its command at ``t_k``: for the classic ESC
+   ``K[k] = K_tilde[k] + on Ad sin(wd (t_k - t_on))``, held until ``t_{k+1}`` (a zero-order
+   hold: a delay of ``Ts / 2`` on average, phase ``-wd Ts / 2``).
 
 The plant ``I dw/dt = tau_r - K[k] w^2`` is integrated over each sample interval by RK4 in
 ``ceil(Ts / 0.5 s)`` substeps with the exogenous inputs linear from their value at ``t_k``
@@ -39,7 +43,8 @@ import time
 import casadi as ca
 import numpy as np
 
-from ..control.esc import LOOP_PARAMETERS, ESCLoop, esc_loop, loop_surface
+from ..control.controller import LawSymbols, discrete_update
+from ..control.esc import ESCLoop, loop_at_pitch, loop_surface
 from ..control.objective_system import objective_signals, objective_value
 from ..control.settings import ESCSettings
 from ..errors import ParameterError
@@ -47,7 +52,13 @@ from ..plant.model import TurbineModel
 from .compiled import Compiled, compile_function
 from .problem import Integration, RunProblem, first_invalid
 
-__all__ = ["CHUNK", "MAX_SAMPLES", "STATES", "check_sampling", "integrate_sampled"]
+__all__ = [
+    "CHUNK",
+    "MAX_SAMPLES",
+    "check_sampling",
+    "integrate_sampled",
+    "sampled_state_names",
+]
 
 #: Samples per call of the compiled function.
 CHUNK = 2000
@@ -58,9 +69,6 @@ MAX_SAMPLES = 100_000_000
 #: Longest RK4 substep of the plant between samples (s); the rotor's time constant is
 #: several seconds on every bundled turbine.
 MAX_SUBSTEP = 0.5
-
-#: The sampled controller's states after the plant's ``w`` and the objective's filters.
-STATES = ("y_high_pass", "J_previous", "x_low_pass", "d_previous", "K_tilde", "K")
 
 #: Relative tolerance of "a multiple of the sample period".
 _MULTIPLE = 1e-9
@@ -101,25 +109,52 @@ def check_sampling(settings: ESCSettings) -> None:
         )
 
 
+def sampled_state_names(loop: ESCLoop) -> tuple[str, ...]:
+    """The sampled controller's states.
+
+    Parameters
+    ----------
+    loop : ESCLoop
+        The continuous loop (its objective and controller).
+
+    Returns
+    -------
+    tuple of str
+        ``w``, the objective's filter states, the controller's states, their rates at the
+        last sample (``<state>_rate``, for the trapezoidal update) and the inputs it holds
+        (``K``, and ``pitch`` for a controller that drives it).
+    """
+    controller = loop.controller.state_names
+    return (
+        "w",
+        *loop.objective.state_names,
+        *controller,
+        *(f"{name}_rate" for name in controller),
+        *loop.controller.drives,
+    )
+
+
 def _step_function(model: TurbineModel, loop: ESCLoop, substeps: int) -> ca.Function:
     """One sample: ``(x, t, on, p, Ts, u_start, u_end, noise) -> (x_next, x_sample,
     signals, tsr)``, ``x_sample`` the state right after the controller's update at ``t``,
     ``signals = (K, J, P_r, P_g)`` there, ``tsr`` its tip-speed ratio."""
-    objective = loop.objective
-    names = ("w", *objective.state_names, *STATES)
+    objective, controller = loop.objective, loop.controller
+    names = sampled_state_names(loop)
     n_u = len(loop.exogenous)
     x, t, on, Ts = ca.SX.sym("x", len(names)), ca.SX.sym("t"), ca.SX.sym("on"), ca.SX.sym("Ts")
-    p = ca.SX.sym("p", len(LOOP_PARAMETERS))
+    p = ca.SX.sym("p", len(loop.parameter_names))
     ua, ub, noise = ca.SX.sym("u_start", n_u), ca.SX.sym("u_end", n_u), ca.SX.sym("noise", 2)
     state = dict(zip(names, ca.vertsplit(x), strict=True))
-    par = dict(zip(LOOP_PARAMETERS, ca.vertsplit(p), strict=True))
+    par = dict(zip(loop.parameter_names, ca.vertsplit(p), strict=True))
     cp = loop_surface(model, loop.pitch, loop.degradation)
+    drives_pitch = "pitch" in controller.drives
 
     def at(u: ca.SX) -> dict:
         return dict(zip(loop.exogenous, ca.vertsplit(u), strict=True))
 
     inputs = at(ua)
-    point = (inputs["V"], par["beta"], par["Td"], par["Kd"])
+    held_pitch = state["pitch"] if drives_pitch else par["beta"]
+    point = (inputs["V"], held_pitch, par["Td"], par["Kd"])
     w = state["w"]
     previous = {name: state[name] for name in objective.state_names}
     true = objective_signals(model, objective, w, previous, state["K"], *point, cp=cp(inputs))
@@ -135,22 +170,23 @@ def _step_function(model: TurbineModel, loop: ESCLoop, substeps: int) -> ca.Func
         model, objective, w, filters, state["K"], *point, measured=measured, cp=cp(inputs)
     )
     J = objective_value(objective.power(seen), loop.log_power, par["objective_scale"])
-    c = 2 / Ts
-    y_high = (c * (J - state["J_previous"]) - (par["omega_h"] - c) * state["y_high_pass"]) / (
-        par["omega_h"] + c
+    law = LawSymbols(
+        states={},
+        parameters={n: par[n] for n in controller.parameter_names},
+        tau=t - par["t_on"],
+        on=on,
     )
-    tau = t - par["t_on"]
-    demodulated = on * y_high * ca.sin(par["omega_d"] * tau + par["psi"])
-    x_low = (
-        par["omega_l"] * (demodulated + state["d_previous"])
-        - (par["omega_l"] - c) * state["x_low_pass"]
-    ) / (par["omega_l"] + c)
-    K_tilde = state["K_tilde"] + on * par["kappa"] * Ts * x_low
-    K = K_tilde + on * par["amplitude"] * ca.sin(par["omega_d"] * tau)
+    before = ca.vertcat(*(state[n] for n in controller.state_names))
+    rates_before = ca.vertcat(*(state[f"{n}_rate"] for n in controller.state_names))
+    updated, rates = discrete_update(controller, law, before, rates_before, J, Ts)
+    after_states = dict(zip(controller.state_names, ca.vertsplit(updated), strict=True))
+    command = controller.command(LawSymbols(after_states, law.parameters, law.tau, law.on))
+    K = command["K"]
+    blade_pitch = command["pitch"] if drives_pitch else par["beta"]
 
     def rate(speed: ca.SX, fraction: ca.SX) -> ca.SX:
         u = at(ua + (ub - ua) * fraction)
-        signals = model.signals(speed, K, u["V"], par["beta"], cp(u))
+        signals = model.signals(speed, K, u["V"], blade_pitch, cp(u))
         return signals["dw_dt"]
 
     h = Ts / substeps
@@ -164,16 +200,15 @@ def _step_function(model: TurbineModel, loop: ESCLoop, substeps: int) -> ca.Func
         speed = speed + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     after = {
         **filters,
-        "y_high_pass": y_high,
-        "J_previous": J,
-        "x_low_pass": x_low,
-        "d_previous": demodulated,
-        "K_tilde": K_tilde,
-        "K": K,
+        **after_states,
+        **{
+            f"{n}_rate": r for n, r in zip(controller.state_names, ca.vertsplit(rates), strict=True)
+        },
+        **command,
     }
     sample = ca.vertcat(w, *(after[n] for n in names[1:]))
     following = ca.vertcat(speed, *(after[n] for n in names[1:]))
-    power = model.signals(w, K, inputs["V"], par["beta"], cp(inputs))
+    power = model.signals(w, K, inputs["V"], blade_pitch, cp(inputs))
     tsr = model.tip_speed_ratio(w, inputs["V"])
     return ca.Function(
         "sampled_step",
@@ -190,7 +225,7 @@ def _chunk_function(model: TurbineModel, loop: ESCLoop, substeps: int) -> ca.Fun
     n, n_u = step.size1_in(0), len(loop.exogenous)
     x0 = ca.MX.sym("x0", n)
     t, on = ca.MX.sym("t", 1, CHUNK), ca.MX.sym("on", 1, CHUNK)
-    p, Ts = ca.MX.sym("p", len(LOOP_PARAMETERS)), ca.MX.sym("Ts")
+    p, Ts = ca.MX.sym("p", len(loop.parameter_names)), ca.MX.sym("Ts")
     ua, ub = ca.MX.sym("u_start", n_u, CHUNK), ca.MX.sym("u_end", n_u, CHUNK)
     noise = ca.MX.sym("noise", 2, CHUNK)
     # mapaccum feeds x_next forward; after the last sample's plant step it is the next
@@ -198,7 +233,8 @@ def _chunk_function(model: TurbineModel, loop: ESCLoop, substeps: int) -> ca.Fun
     following, X, signals, tsr = chunk(
         x0, t, on, ca.repmat(p, 1, CHUNK), ca.repmat(Ts, 1, CHUNK), ua, ub, noise
     )
-    name = f"sampled_{loop.objective.name}{'_log' if loop.log_power else ''}_{substeps}"
+    log = "_log" if loop.log_power else ""
+    name = f"sampled_{loop.controller.name}_{loop.objective.name}{log}_{substeps}"
     return ca.Function(
         name,
         [x0, t, on, p, Ts, ua, ub, noise],
@@ -211,21 +247,8 @@ def _chunk_function(model: TurbineModel, loop: ESCLoop, substeps: int) -> ca.Fun
 def _compiled(problem: RunProblem, substeps: int) -> tuple[ESCLoop, Compiled, bool]:
     model, settings = problem.model, problem.settings
     pitch = settings.operating_point.pitch(model.turbine)
-    loop = esc_loop(
-        model,
-        problem.loop.objective.name,
-        problem.loop.log_power,
-        pitch=pitch,
-        degradation=problem.loop.degradation,
-    )
-    key = (
-        "sampled_function",
-        loop.objective,
-        loop.log_power,
-        pitch,
-        loop.degradation,
-        substeps,
-    )
+    loop = loop_at_pitch(model, problem.loop, pitch)
+    key = ("sampled_function", *loop.key, substeps)
     if key in model.cache:
         return loop, model.cache[key], False
     model.cache[key] = compile_function(_chunk_function(model, loop, substeps))
@@ -234,23 +257,33 @@ def _compiled(problem: RunProblem, substeps: int) -> tuple[ESCLoop, Compiled, bo
 
 def initial_sampled_state(problem: RunProblem) -> np.ndarray:
     """The sampled controller's state at t = 0 from the continuous loop's initial state:
-    plant and filters as they are, the high-pass at rest on the objective, the low-pass and
-    the demodulated signal at zero, the gain at K_tilde(0)."""
+    plant, filters and controller states as they are, the controller's rates there (before
+    switch-on), the held inputs its command at t = 0."""
     loop, x0 = problem.loop, problem.x0
     start = dict(zip(loop.state_names, x0, strict=True))
     p = problem.parameters(0.0)
-    _, J0, _, _ = loop.signals(x0, 0.0, p, problem.exogenous(np.array([0.0]))[:, 0])
-    start.update(
-        {
-            "y_high_pass": 0.0,
-            "J_previous": float(J0),
-            "x_low_pass": 0.0,
-            "d_previous": 0.0,
-            "K": start["K_tilde"],
-        }
+    u0 = problem.exogenous(np.array([0.0]))[:, 0]
+    rates = np.asarray(loop.rhs(x0, 0.0, p, u0)).ravel()
+    controller = loop.controller
+    for name in controller.state_names:
+        start[f"{name}_rate"] = float(rates[loop.state_names.index(name)])
+    start.update(zip(controller.drives, _command_at_start(loop, x0, p), strict=True))
+    return np.array([start[name] for name in sampled_state_names(loop)], dtype=float)
+
+
+def _command_at_start(loop: ESCLoop, x0: np.ndarray, p: np.ndarray) -> list[float]:
+    """The controller's driven inputs at t = 0 (before switch-on)."""
+    names = loop.controller.state_names
+    parameters = dict(zip(loop.parameter_names, map(float, p), strict=True))
+    offset = loop.state_names.index(names[0])
+    law = LawSymbols(
+        states=dict(zip(names, map(float, x0[offset : offset + len(names)]), strict=True)),
+        parameters={n: parameters[n] for n in loop.controller.parameter_names},
+        tau=0.0 - parameters["t_on"],
+        on=0.0,
     )
-    names = ("w", *loop.objective.state_names, *STATES)
-    return np.array([start[name] for name in names], dtype=float)
+    command = loop.controller.command(law)
+    return [float(command[name]) for name in loop.controller.drives]
 
 
 def integrate_sampled(problem: RunProblem) -> Integration:
@@ -265,8 +298,9 @@ def integrate_sampled(problem: RunProblem) -> Integration:
     -------
     Integration
         The states at the output times up to the last valid one (``w``, the filter states
-        and :data:`STATES`), the signals at those times, and a record of the sample period,
-        the plant's substeps, the samples run and the compilation.
+        and the controller's, :func:`sampled_state_names`), the signals at those times, and
+        a record of the sample period, the plant's substeps, the samples run and the
+        compilation.
 
     Raises
     ------
@@ -282,7 +316,7 @@ def integrate_sampled(problem: RunProblem) -> Integration:
     n_u = len(loop.exogenous)
     x0 = initial_sampled_state(problem)
     n = x0.size
-    names = ("w", *loop.objective.state_names, *STATES)
+    names = sampled_state_names(loop)
     samples = round(problem.grid[-1] / Ts) + 1
     k_on = round(settings.t_on / Ts)
     out_k = np.rint(problem.grid / Ts).astype(np.int64)

@@ -22,6 +22,7 @@ from __future__ import annotations
 import logging
 import re
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -29,12 +30,13 @@ import numpy as np
 from ..control.esc import ESCLoop, esc_loop, loop_parameters
 from ..control.objective_system import objective_system
 from ..control.settings import ESCSettings
-from ..errors import NoSteadyStateError, ParameterError, UnknownNameError
+from ..errors import NoSteadyStateError, ParameterError
 from ..interrupts import raise_if_interrupted, watching_signals
 from ..linear.design import resolve_settings
 from ..plant.model import TurbineModel, degraded_model
 from ..plant.optimum import find_optimum
 from ..plant.steady_state import steady_rotor_speed
+from ..registry import Registry
 from ..solver_output import captured_solver_output
 from .fast import integrate_fast
 from .inputs import continuous_noise, run_inputs
@@ -44,7 +46,7 @@ from .result import ESCResult
 from .sampled import check_sampling, integrate_sampled
 from .schemes import get_scheme
 
-__all__ = ["INTEGRATORS", "RunProblem", "check_method", "simulate_esc"]
+__all__ = ["INTEGRATORS", "IntegrationMethod", "RunProblem", "check_method", "simulate_esc"]
 
 logger = logging.getLogger(__name__)
 
@@ -100,16 +102,7 @@ def _casadi_integrators(problem: RunProblem) -> _CasadiIntegrators:
     s = problem.settings
     sundials = s.method in ("cvodes", "idas")
     options = {"reltol": s.rtol, "abstol": s.atol, "max_num_steps": 200_000} if sundials else {}
-    key = (
-        "casadi_integrators",
-        problem.loop.objective,
-        problem.loop.log_power,
-        problem.loop.degradation,
-        problem.loop.noise,
-        s.method,
-        s.rtol,
-        s.atol,
-    )
+    key = ("casadi_integrators", *problem.loop.key, s.method, s.rtol, s.atol)
     cache = problem.model.cache
     if key not in cache:
         cache[key] = _CasadiIntegrators(problem.loop, s.method, options)
@@ -217,11 +210,44 @@ def _step_through(
     return np.array(reached).T.reshape(len(x), -1), None
 
 
+@dataclass(frozen=True)
+class IntegrationMethod:
+    """An integration method of :func:`simulate_esc` (``ESCSettings.method``).
+
+    Parameters
+    ----------
+    name : str
+        Its name.
+    description : str
+        One line for listings.
+    run : callable
+        ``run(problem) -> Integration``
+        (:class:`~turbine_sym.simulation.problem.RunProblem`,
+        :class:`~turbine_sym.simulation.problem.Integration`).
+    """
+
+    name: str
+    description: str
+    run: Integrator
+
+    def __call__(self, problem: RunProblem) -> Integration:
+        """Integrate ``problem`` (see ``run``)."""
+        return self.run(problem)
+
+
 #: Integration methods by name (``ESCSettings.method``).
-INTEGRATORS: dict[str, Integrator] = {
-    **{name: _integrate_casadi for name in ("cvodes", "idas", "rk", "collocation")},
-    "fast": integrate_fast,
-}
+INTEGRATORS: Registry[IntegrationMethod] = Registry("method", IntegrationMethod)
+for _method in (
+    IntegrationMethod(
+        "cvodes", "SUNDIALS CVODES (BDF, variable step), via CasADi", _integrate_casadi
+    ),
+    IntegrationMethod("idas", "SUNDIALS IDAS, via CasADi", _integrate_casadi),
+    IntegrationMethod("rk", "CasADi's fixed-step Runge-Kutta plugin", _integrate_casadi),
+    IntegrationMethod("collocation", "CasADi's collocation plugin", _integrate_casadi),
+    IntegrationMethod("fast", "compiled fixed steps (turbine_sym.simulation.fast)", integrate_fast),
+):
+    INTEGRATORS.register(_method)
+del _method
 
 
 def _integrator_record(settings: ESCSettings) -> dict[str, object]:
@@ -248,8 +274,7 @@ def check_method(settings: ESCSettings) -> None:
         ``"fast"``, or whose sample period does not divide the output step, the switch-on
         time and the horizon (:func:`~turbine_sym.simulation.sampled.check_sampling`).
     """
-    if settings.method not in INTEGRATORS:
-        raise UnknownNameError("method", settings.method, INTEGRATORS)
+    INTEGRATORS.lookup(settings.method)
     if settings.scheme is not None:
         get_scheme(settings.scheme)
     if settings.sensors is not None and settings.sensors.sample_period is not None:
@@ -268,7 +293,8 @@ def initial_state(
 ) -> np.ndarray:
     """The loop's state at t = 0: the plant and the objective's filters in steady state at
     ``K_tilde(0)`` under the inputs ``u0`` at t = 0 (the rotor degraded as they say), the
-    high-pass settled on the objective, the low-pass at rest."""
+    controller's states at their initial values (the classic ESC: the high-pass settled on
+    the objective at t = 0, the low-pass at rest)."""
     op = settings.operating_point
     pitch = op.pitch(model.turbine)
     k0 = settings.K_tilde0_over_Kstar * K_star
@@ -288,12 +314,20 @@ def initial_state(
     q = [inputs["V"], pitch, op.Td, op.Kd, settings.objective_scale]
     plant = np.asarray(system.steady_state(w0, k0, q)).ravel()
     start = dict(zip(system.state_names, plant, strict=True))
-    start.update({"x_low_pass": 0.0, "K_tilde": k0, "z_high_pass": 0.0})
-    x0 = np.array([start[n] for n in loop.state_names], dtype=float)
     p = loop_parameters(settings, model, on=0.0)
+    x0 = _with_controller_states(loop, start, {"J0": 0.0, "K_tilde0": k0})
     _, J0, _, _ = loop.signals(x0, 0.0, p, u0)
-    x0[loop.state_names.index("z_high_pass")] = float(J0)
-    return x0
+    return _with_controller_states(loop, start, {"J0": float(J0), "K_tilde0": k0})
+
+
+def _with_controller_states(
+    loop: ESCLoop, plant: dict[str, float], start: dict[str, float]
+) -> np.ndarray:
+    """The loop's state vector: the plant and filters as given, the controller's states at
+    their initial values for ``start`` (``J0``, ``K_tilde0``)."""
+    values = dict(plant)
+    values.update({s.name: float(s.initial(start)) for s in loop.controller.states})
+    return np.array([values[n] for n in loop.state_names], dtype=float)
 
 
 def _validity_flags(model: TurbineModel, omega: np.ndarray, power: np.ndarray) -> tuple[str, ...]:
@@ -371,6 +405,7 @@ def _simulate(
         model,
         settings.objective,
         settings.log_power,
+        controller=settings.controller,
         degradation=None if schedule is None else schedule.model,
         noise=continuous_noise(settings),
     )

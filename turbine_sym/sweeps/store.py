@@ -34,11 +34,11 @@ import numpy as np
 import xarray as xr
 import zarr
 
-from .. import __version__
 from ..errors import SweepStoreError
 from ..io import atomic_write, atomic_write_json
 from ..plant.turbine import Turbine
 from ..simulation.result import STATUSES
+from ..version import __version__
 from .config import SweepConfig
 
 __all__ = [

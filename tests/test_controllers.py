@@ -1,0 +1,156 @@
+"""A controller registered from outside the package runs through every path of the house.
+
+The controller here is a fixed gain with a slow dither: ``K = K_tilde + on A sin(ws tau)``,
+``dK_tilde/dt = 0``. Its trajectory is known in closed form, so every route (CVODES, the
+compiled fast path, the sampled controller, a sweep) is checked against the formula, not
+against another run; it has no averaged map, so the predictor must refuse it by name.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import matplotlib
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+
+from turbine_sym import (
+    CONTROLLERS,
+    Controller,
+    ControllerParameter,
+    ControllerState,
+    ESCSettings,
+    NoAveragedMapError,
+    ParameterError,
+    UnknownNameError,
+    open_sweep,
+    predict_convergence,
+    register_controller,
+    simulate_esc,
+    sweep,
+)
+from turbine_sym.cli import main
+
+SLOW_DITHER = Controller(
+    name="slow_dither",
+    description="a fixed gain with a slow dither (test controller)",
+    source="tests/test_controllers.py",
+    states=(ControllerState("K_tilde", "N m s^2", "the fixed gain", lambda s: s["K_tilde0"]),),
+    parameters=(
+        ControllerParameter("dither", "N m s^2", "dither amplitude", 0.0, 1e9, 5e4),
+        ControllerParameter("omega_s", "rad/s", "dither frequency", 0.0, 10.0, 0.01),
+    ),
+    command=lambda law: {
+        "K": law.states["K_tilde"]
+        + law.on * law.parameters["dither"] * ca.sin(law.parameters["omega_s"] * law.tau)
+    },
+    rates=lambda law, J: {"K_tilde": 0 * J},
+)
+
+register_controller(SLOW_DITHER)  # as a user's module would, at import
+
+RUN = ESCSettings(controller="slow_dither", horizon=3000.0, t_on=500.0, output_step=5.0)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def slow_dither():
+    """Unregister the test's controller after this module's tests."""
+    yield SLOW_DITHER
+    CONTROLLERS.unregister("slow_dither")
+
+
+def _expected_gain(settings: ESCSettings, K_star: float, t: np.ndarray) -> np.ndarray:
+    """The closed form: K_tilde(0) before switch-on, plus the dither after."""
+    values = dict(settings.controller_parameters or ())
+    dither = values.get("dither", 5e4)
+    omega = values.get("omega_s", 0.01)
+    on = t >= settings.t_on
+    return settings.K_tilde0_over_Kstar * K_star + on * dither * np.sin(omega * (t - settings.t_on))
+
+
+@pytest.mark.parametrize("method", ["cvodes", "fast"])
+def test_a_registered_controller_runs_on_cvodes_and_the_fast_path(model, K_star, method):
+    """The gain is the formula to rounding (it is evaluated, not integrated: 1e-9 relative);
+    K_tilde never moves; the rotor follows the dithered gain (the speed moves)."""
+    settings = RUN.replace(method=method, controller_parameters={"dither": 8e4})
+    run = simulate_esc(model, settings, K_star=K_star)
+    assert run.status == "ok"
+    assert run.state_names[-1] == "K_tilde" and "z_high_pass" not in run.state_names
+    np.testing.assert_allclose(run.K, _expected_gain(settings, K_star, run.t), rtol=1e-9)
+    np.testing.assert_array_equal(run.K_tilde, 0.7 * K_star)
+    assert np.ptp(run.omega[run.t > 1000]) > 1e-3  # the dither reaches the rotor
+    assert run.settings_origin == {"dither": "given", "omega_s": "default"}
+
+
+def test_cvodes_and_the_fast_path_agree_on_the_rotor(model, K_star):
+    """Both integrate the same loop: RK4 at 1-s steps against CVODES at 1e-8 (the fast
+    path's documented accuracy on the paper's runs is 3e-6 relative; 1e-6 here)."""
+    runs = [simulate_esc(model, RUN.replace(method=m), K_star=K_star) for m in ("cvodes", "fast")]
+    np.testing.assert_allclose(runs[1].omega, runs[0].omega, rtol=1e-6)
+
+
+def test_the_sampled_controller_is_derived_from_the_same_law(model, K_star):
+    """The trapezoidal update of dK_tilde/dt = 0 keeps K_tilde; the held gain at each sample
+    is the command there, so at the output times the gain is the formula."""
+    settings = RUN.replace(method="fast", sensors={"model": "white", "sample_period": 0.05})
+    run = simulate_esc(model, settings, K_star=K_star)
+    assert run.status == "ok" and run.integrator["scheme"] == "sampled"
+    assert "K_tilde_rate" in run.state_names and "K" in run.state_names
+    np.testing.assert_allclose(run.K, _expected_gain(settings, K_star, run.t), rtol=1e-9)
+    np.testing.assert_array_equal(run.K_tilde, 0.7 * K_star)
+
+
+def test_the_predictor_refuses_a_controller_without_an_averaged_map(model, K_star):
+    with pytest.raises(NoAveragedMapError, match="'slow_dither' has none"):
+        predict_convergence(model, RUN, K_star=K_star)
+
+
+def test_parameters_are_checked_against_the_controller(model):
+    with pytest.raises(UnknownNameError, match="did you mean 'dither'"):
+        RUN.replace(controller_parameters={"dithr": 1.0})
+    with pytest.raises(ParameterError, match=r"controller_parameters\.omega_s"):
+        RUN.replace(controller_parameters={"omega_s": -1.0})
+    with pytest.raises(ParameterError, match="run setting 'omega_d'"):
+        ESCSettings(controller_parameters={"omega_d": 0.2})  # the classic ESC's is a setting
+    with pytest.raises(UnknownNameError, match="controller"):
+        ESCSettings(controller="no_such_controller")
+
+
+def test_a_controller_must_declare_k_tilde_and_drive_k():
+    bad = Controller(
+        name="no_gain",
+        description="",
+        source="",
+        states=(ControllerState("x", "-", "", lambda s: 0.0),),
+        parameters=(),
+        command=lambda law: {"K": law.states["x"]},
+        rates=lambda law, J: {"x": 0 * J},
+    )
+    with pytest.raises(ParameterError, match="K_tilde"):
+        register_controller(bad)
+    assert "no_gain" not in CONTROLLERS
+
+
+def test_a_two_cell_sweep_and_a_figure(tmp_path, model, K_star):
+    config = {
+        "turbine": "nrel5mw",
+        "trajectory_step": 500.0,
+        "grid": {"K_tilde0_over_Kstar": [0.8, 0.9]},
+        "settings": {"controller": "slow_dither", "horizon": 2000.0, "t_on": 500.0},
+    }
+    summary = sweep(config, tmp_path / "sweep", workers=1, progress=False)
+    assert summary.as_dict()["ran"] == 2
+    data = open_sweep(tmp_path / "sweep")
+    np.testing.assert_allclose(
+        data["K_final_over_Kstar"].values.ravel(), [0.8, 0.9], rtol=1e-12
+    )  # the gain it was given, at every cell
+    artists = simulate_esc(model, RUN, K_star=K_star).plot()
+    assert artists  # the result draws itself with the controller's own state layout
+
+
+def test_the_cli_lists_the_registered_controllers(capsys):
+    assert main(["controllers"]) == 0
+    text = capsys.readouterr().out
+    assert "esc: dither-demodulation ESC" in text and "slow_dither" in text
+    assert "amplitude (N m s^2)" in text and "designed for the turbine" in text

@@ -1,0 +1,158 @@
+"""The paper's controller: dither-demodulation extremum seeking of the torque gain ``K``.
+
+Registered as ``"esc"`` in :data:`~turbine_sym.control.controller.CONTROLLERS`, the default of
+every run. With ``tau = t - t_on`` the time since switch-on and ``on`` = 1 after it::
+
+    K           = K_tilde + on Ad sin(wd tau)                torque gain fed to the K w^2 law
+    dz/dt       = wH (J - z),          y_H = J - z           high-pass s / (s + wH)
+    dx_L/dt     = wL (on y_H sin(wd tau + psi) - x_L)        demodulation, low-pass wL / (s + wL)
+    dK_tilde/dt = on kappa x_L                               integrator
+
+The dither starts at zero phase at switch-on, so ``K`` is continuous there. At t = 0 the
+high-pass sits on the objective (``z = J(0)``), the low-pass at rest and ``K_tilde`` at the
+initial gain. Averaged over a dither period (a slow integrator, a small dither),
+``dK_tilde/dt ~ kappa (Ad / 2) Re{H(j wd; K) exp(-j psi)}`` with ``H`` the objective's
+linearized response through the high-pass filter (Krstic & Wang, Automatica 36 (2000)
+595-601; the paper, Section III).
+
+Source: the paper (dither-demodulation ESC of the torque gain, Fig. 1 and Section III); its
+parameters are the flat run settings ``omega_d``, ``amplitude``, ``psi_deg``, ``kappa``,
+``omega_h`` and ``omega_l``, with ``amplitude`` and ``kappa`` designed for the turbine when
+unset (:func:`~turbine_sym.linear.design.resolve_settings`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import casadi as ca
+import numpy as np
+
+from ..errors import ParameterError
+from .controller import (
+    AveragedMap,
+    Controller,
+    ControllerParameter,
+    ControllerState,
+    LawSymbols,
+    register_controller,
+)
+
+__all__ = ["DITHER_DEMODULATION", "require_dither_demodulation"]
+
+
+def _command(law: LawSymbols) -> dict[str, ca.SX]:
+    p = law.parameters
+    return {"K": law.states["K_tilde"] + law.on * p["amplitude"] * ca.sin(p["omega_d"] * law.tau)}
+
+
+def _rates(law: LawSymbols, J: ca.SX) -> dict[str, ca.SX]:
+    s, p = law.states, law.parameters
+    high_passed = J - s["z_high_pass"]
+    demodulation = ca.sin(p["omega_d"] * law.tau + p["psi"])
+    return {
+        "z_high_pass": p["omega_h"] * high_passed,
+        "x_low_pass": p["omega_l"] * (law.on * high_passed * demodulation - s["x_low_pass"]),
+        "K_tilde": law.on * p["kappa"] * s["x_low_pass"],
+    }
+
+
+def _averaged_drive(p: Mapping[str, float], H: np.ndarray) -> np.ndarray:
+    return np.real(H * np.exp(-1j * p["psi"]))
+
+
+def _averaged_gain(p: Mapping[str, float]) -> float:
+    return p["kappa"] * p["amplitude"] / 2
+
+
+#: The paper's controller (see the module docstring).
+DITHER_DEMODULATION = register_controller(
+    Controller(
+        name="esc",
+        description="dither-demodulation ESC of the torque gain (the paper's)",
+        source="the paper, Fig. 1 and Section III; Krstic & Wang, Automatica 36 (2000) 595-601",
+        states=(
+            ControllerState(
+                "z_high_pass", "objective units", "high-pass filter state", lambda s: s["J0"]
+            ),
+            ControllerState(
+                "x_low_pass", "objective units", "demodulated, low-passed gradient", lambda s: 0.0
+            ),
+            ControllerState("K_tilde", "N m s^2", "mean torque gain", lambda s: s["K_tilde0"]),
+        ),
+        parameters=(
+            ControllerParameter(
+                "omega_d", "rad/s", "dither frequency", 0.0, 100.0, setting="omega_d"
+            ),
+            ControllerParameter(
+                "amplitude",
+                "N m s^2",
+                "dither amplitude",
+                0.0,
+                1e12,
+                designed=True,
+                setting="amplitude",
+            ),
+            ControllerParameter(
+                "psi",
+                "rad",
+                "demodulation phase (setting psi_deg, in deg)",
+                -7.0,
+                7.0,
+                setting="psi",
+            ),
+            ControllerParameter(
+                "kappa",
+                "N m s^2 per s per objective unit",
+                "integrator gain",
+                0.0,
+                1e13,
+                designed=True,
+                setting="kappa",
+            ),
+            ControllerParameter(
+                "omega_h",
+                "rad/s",
+                "high-pass corner (setting omega_h, default wd / 5)",
+                0.0,
+                1e3,
+                setting="high_pass_corner",
+            ),
+            ControllerParameter(
+                "omega_l",
+                "rad/s",
+                "low-pass corner (setting omega_l, default 2 wd)",
+                0.0,
+                1e3,
+                setting="low_pass_corner",
+            ),
+        ),
+        command=_command,
+        rates=_rates,
+        averaged=AveragedMap(drive=_averaged_drive, gain=_averaged_gain),
+    )
+)
+
+
+def require_dither_demodulation(settings: object, analysis: str) -> None:
+    """Refuse an analysis of the dither-demodulation ESC for settings of another controller.
+
+    Parameters
+    ----------
+    settings : ESCSettings
+        The settings (``controller``).
+    analysis : str
+        What asked, for the message (``"best_phase"``, ...).
+
+    Raises
+    ------
+    ParameterError
+        Unless ``settings.controller`` is ``"esc"``.
+    """
+    if settings.controller != DITHER_DEMODULATION.name:
+        raise ParameterError(
+            "controller",
+            f"{DITHER_DEMODULATION.name!r} ({analysis} is an analysis of the "
+            "dither-demodulation ESC: its phase, dither and filters)",
+            settings.controller,
+        )
