@@ -154,3 +154,42 @@ def test_the_cli_lists_the_registered_controllers(capsys):
     text = capsys.readouterr().out
     assert "esc: dither-demodulation ESC" in text and "slow_dither" in text
     assert "amplitude (N m s^2)" in text and "designed for the turbine" in text
+
+
+HELD_PITCH = Controller(
+    name="held_pitch",
+    description="a fixed gain and a pitch it drives (test controller)",
+    source="tests/test_controllers.py",
+    states=(ControllerState("K_tilde", "N m s^2", "the fixed gain", lambda s: s["K_tilde0"]),),
+    parameters=(ControllerParameter("pitch_set", "rad", "the pitch it commands", -0.5, 0.5, 0.0),),
+    command=lambda law: {"K": law.states["K_tilde"], "pitch": law.parameters["pitch_set"]},
+    rates=lambda law, J: {"K_tilde": 0 * J},
+    drives=("K", "pitch"),
+)
+
+
+@pytest.mark.parametrize("method", ["cvodes", "fast"])
+def test_a_controller_that_drives_the_pitch_moves_the_rotor_to_that_pitch(model, K_star, method):
+    """The run starts in steady state at its pitch setting, 0 deg; the controller commands
+    2 deg at a fixed gain. After 2000 s (about 300 rotor time constants) the rotor sits where
+    the classic loop at a fixed gain and a 2-deg pitch setting sits (1e-7 relative: both are
+    on the same steady state, to the integrators' accuracy), and has left its start."""
+    register_controller(HELD_PITCH, replace=True)
+    try:
+        common = {"horizon": 2000.0, "t_on": 2000.0, "method": method}
+        driven = simulate_esc(
+            model,
+            ESCSettings(
+                controller="held_pitch",
+                controller_parameters={"pitch_set": np.radians(2.0)},
+                pitch_deg=0.0,
+                **common,
+            ),
+            K_star=K_star,
+        )
+        fixed = simulate_esc(model, ESCSettings(pitch_deg=2.0, **common), K_star=K_star)
+        assert driven.status == "ok"
+        assert driven.omega[-1] == pytest.approx(fixed.omega[-1], rel=1e-7)
+        assert abs(driven.omega[-1] / driven.omega[0] - 1) > 1e-3  # the pitch moved it
+    finally:
+        CONTROLLERS.unregister("held_pitch")
