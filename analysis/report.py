@@ -10,8 +10,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from turbine_sym.control.operating_point import OperatingPoint
 from turbine_sym.io import atomic_write_text
+from turbine_sym.plant.operating_point import OperatingPoint
 from turbine_sym.plant.turbine_file import DEFAULT_TURBINE, bundled_turbine_path, turbines
 
 from .context import DEFAULT_OUT, Context

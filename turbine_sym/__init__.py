@@ -28,7 +28,6 @@ from .control.objectives import (
     get_objective,
     register_objective,
 )
-from .control.operating_point import OperatingPoint
 from .control.sensors import SENSOR_MODELS, SensorModel, Sensors, register_sensor_model
 from .control.settings import ESCSettings
 from .errors import (
@@ -75,6 +74,7 @@ from .plant.degradation import (
 )
 from .plant.drift import OptimumDrift, optimum_drift
 from .plant.model import TurbineModel, build_model
+from .plant.operating_point import OperatingPoint
 from .plant.optimum import Optimum, find_optimum
 from .plant.steady_state import gain_of_tsr, steady_rotor_speed
 from .plant.turbine import RegionLimits, Turbine

@@ -34,13 +34,13 @@ import numpy as np
 
 from .control.controller import CONTROLLERS, ControllerParameter
 from .control.objectives import OBJECTIVES
-from .control.operating_point import OperatingPoint
 from .control.settings import ESCSettings
 from .errors import NoSteadyStateError, TurbineSymError
 from .interrupts import raise_if_interrupted, watching_signals
 from .io import DuplicateKeyError, check_writable, unique_keys
 from .plant.degradation import DEGRADATION_MODELS
 from .plant.model import TurbineModel, build_model
+from .plant.operating_point import OperatingPoint
 from .plant.optimum import find_optimum
 from .plant.turbine import PARAMETER_BOUNDS, Turbine
 from .plant.turbine_file import DEFAULT_TURBINE, implausible, load_turbine, turbines

@@ -2,7 +2,7 @@
 
 :class:`ESCSettings` is flat (one namespace of field names, the same names the command line,
 settings files and sweeps use). The operating point's fields (``V``, ``pitch_deg``, ``Td``,
-``Kd``) take their defaults from :class:`~turbine_sym.control.operating_point.OperatingPoint`
+``Kd``) take their defaults from :class:`~turbine_sym.plant.operating_point.OperatingPoint`
 and travel together as :attr:`ESCSettings.operating_point`.
 
 The dither amplitude and the integrator gain are turbine-specific: left as None they are
@@ -28,11 +28,11 @@ from pathlib import Path
 from ..errors import ParameterError, ParameterTypeError, SettingsError, SettingsFileError
 from ..io import DuplicateKeyError, read_text_file, unique_keys
 from ..plant.degradation import DegradationSchedule
+from ..plant.operating_point import OperatingPoint
 from ..plant.wind import Wind
 from ..validation import bounded, check_keys, finite, long_integer
 from .controller import get_controller
 from .objectives import parse_objective
-from .operating_point import OperatingPoint
 from .sensors import Sensors
 
 __all__ = ["MAX_OUTPUT_POINTS", "SETTING_BOUNDS", "ESCSettings"]

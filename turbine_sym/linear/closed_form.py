@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control.operating_point import OperatingPoint
+from ..plant.operating_point import OperatingPoint
 from ..plant.turbine import Turbine
 from ..validation import positive
 from .linearization import Linearization

@@ -18,10 +18,10 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..control.objective_system import objective_system
-from ..control.operating_point import OperatingPoint
 from ..control.settings import ESCSettings
 from ..errors import ParameterError, UnknownNameError
 from ..plant.model import TurbineModel
+from ..plant.operating_point import OperatingPoint
 from ..plant.steady_state import steady_rotor_speed
 from ..validation import finite_array
 

@@ -43,10 +43,10 @@ import numpy as np
 import sympy
 
 from ..control.objectives import Objective, get_objective, signal_map
-from ..control.operating_point import OperatingPoint
 from ..errors import ParameterError, ParameterTypeError, UnknownNameError
 from ..plant.equations import RotorConstants, plant_signals, sympy_backend
 from ..plant.model import TurbineModel
+from ..plant.operating_point import OperatingPoint
 from ..plant.steady_state import steady_rotor_speed
 from ..validation import finite_array
 

@@ -41,11 +41,11 @@ from typing import Any
 import numpy as np
 import sympy
 
-from ..control.operating_point import OperatingPoint
 from ..control.settings import ESCSettings
 from ..errors import ParameterError, ParameterTypeError
 from ..plant.equations import RotorConstants, steady_gain, sympy_backend
 from ..plant.model import TurbineModel
+from ..plant.operating_point import OperatingPoint
 from ..plant.steady_state import gain_of_tsr
 from ..validation import finite_array, positive
 from .averaging import best_phase

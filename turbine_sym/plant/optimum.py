@@ -22,9 +22,9 @@ from typing import NoReturn
 import casadi as ca
 import numpy as np
 
-from ..control.operating_point import OperatingPoint
 from ..errors import NoOptimumError, SolverError
 from .model import TurbineModel
+from .operating_point import OperatingPoint
 from .steady_state import gain_of_tsr
 
 __all__ = ["ROUTES_TOLERANCE", "Optimum", "cp_optimum", "find_optimum"]

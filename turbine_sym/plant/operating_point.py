@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
-from ..plant.turbine import Turbine
 from ..validation import bounded, finite
+from .turbine import Turbine
 
 __all__ = ["OperatingPoint"]
 
