@@ -1,17 +1,34 @@
-"""CasADi functions compiled to machine code, cached on disk by content.
+"""CasADi functions compiled to machine code, cached on disk by content and verified.
 
 :func:`compile_function` generates the C code of a function (``casadi.CodeGenerator``),
 builds it with the system C compiler into a shared library and loads it with
 ``casadi.external``. The library is cached under a name carrying the SHA-256 of everything
 that determines it: the C source, the compiler command and flags, and the CasADi version. A
-later process with the same function loads it without compiling; a library is written to a
-temporary file in the cache folder and renamed into place, so concurrent processes never load
-a half-written one.
+later process with the same function loads it without compiling.
+
+What the cache holds is proved before it is loaded (loading a library runs its code: its
+constructors). Next to every library ``<name>.so`` lies ``<name>.so.sha256``, the SHA-256 of
+the library's bytes recorded when it was built; a library is loaded only if it is a regular
+file of the user's, writable by nobody else, and its bytes have the recorded digest. A
+library that fails any of these checks (a foreign or corrupt file, no digest record) or
+that does not load is deleted and built again, after one warning line naming it. A library
+and its record are each written to a temporary file in the cache folder and renamed into
+place, the record first: a reader that sees the library sees its record, so concurrent
+processes never load a half-written or unrecorded library (the compiler runs in a folder of
+its own on relative paths, so two builds of one source give the same bytes).
 
 Cache folder: ``$TURBINE_SYM_CACHE``, else ``$XDG_CACHE_HOME/turbine_sym``, else
-``~/.cache/turbine_sym``. Compiler: ``$TURBINE_SYM_CC`` (a command, split as a shell would),
-else ``$CC``, else ``cc``. Without a working compiler the function runs uncompiled, in CasADi's
-virtual machine (same numbers, slower), and one warning line says so, once per process.
+``~/.cache/turbine_sym``; created private to the user (mode 0o700). A cache folder that
+belongs to another user or that group or others may write is refused: nothing is loaded from
+it or written to it, and the function runs uncompiled (below) after one warning line naming
+the folder.
+
+Compiler: ``$TURBINE_SYM_CC`` (a command, split as a shell would), else ``$CC``, else ``cc``.
+Without a working compiler the function runs uncompiled, in CasADi's virtual machine (same
+numbers, slower), and one warning line says so, once per process: when there is no such
+program, when the command cannot be split (an unbalanced quote), when the compiler fails,
+runs longer than :data:`COMPILE_TIMEOUT` (it is then killed with everything it started) or
+writes a library that does not load. :func:`compile_function` never raises on any of these.
 """
 
 from __future__ import annotations
@@ -21,6 +38,8 @@ import logging
 import os
 import shlex
 import shutil
+import signal
+import stat
 import subprocess
 import tempfile
 import time
@@ -29,17 +48,36 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["FLAGS", "Compiled", "cache_folder", "compile_function", "compiler_command"]
+from ..errors import ParameterError
+
+__all__ = [
+    "COMPILE_TIMEOUT",
+    "FLAGS",
+    "Compiled",
+    "cache_folder",
+    "compile_function",
+    "compiler_command",
+]
 
 logger = logging.getLogger(__name__)
 
 #: Compiler flags (optimization; position-independent shared library).
 FLAGS = ("-O2", "-fPIC", "-shared")
 
-#: Longest a compilation may take (s) before the uncompiled route is used.
-COMPILE_TIMEOUT = 600.0
+#: Longest a compilation may take (s) before the compiler is killed and the uncompiled route
+#: is used (the fast path's largest function compiles in a few seconds).
+COMPILE_TIMEOUT = 60.0
+
+#: Suffix of the file holding the SHA-256 of a library's bytes.
+DIGEST_SUFFIX = ".sha256"
+
+_UNCOMPILED = "the fast path runs uncompiled, with the same results, several times slower"
 
 _warned: set[str] = set()
+
+
+class _BuildError(Exception):
+    """The compiler did not produce a library (the message says why, in one line)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,9 +131,22 @@ def compiler_command() -> list[str]:
     -------
     list of str
         ``$TURBINE_SYM_CC`` (split as a shell would), else ``$CC``, else ``["cc"]``.
+
+    Raises
+    ------
+    ParameterError
+        If the command cannot be split as a shell would (an unbalanced quote); the error
+        names the variable it came from. :func:`compile_function` turns it into a warning
+        and the uncompiled route, as it does a missing compiler.
     """
-    spec = os.environ.get("TURBINE_SYM_CC") or os.environ.get("CC") or "cc"
-    return shlex.split(spec)
+    variable = next((v for v in ("TURBINE_SYM_CC", "CC") if os.environ.get(v)), None)
+    spec = os.environ[variable] if variable else "cc"
+    try:
+        return shlex.split(spec)
+    except ValueError as err:
+        raise ParameterError(
+            variable or "compiler", f"a command a shell can split ({err}: balance the quotes)", spec
+        ) from None
 
 
 def _warn_once(message: str) -> None:
@@ -105,7 +156,7 @@ def _warn_once(message: str) -> None:
 
 
 def compile_function(function: ca.Function, flags: tuple[str, ...] = FLAGS) -> Compiled:
-    """``function`` as machine code, from the disk cache or compiled now.
+    """``function`` as machine code, from the disk cache (verified) or compiled now.
 
     Parameters
     ----------
@@ -117,62 +168,180 @@ def compile_function(function: ca.Function, flags: tuple[str, ...] = FLAGS) -> C
     Returns
     -------
     Compiled
-        Uncompiled (``compiled`` False) when no compiler works: never an error.
+        Uncompiled (``compiled`` False) when no compiler works or the cache folder is
+        refused (see the module docstring), after one warning line: never an error.
     """
     start = time.perf_counter()
+
+    def uncompiled(reason: str) -> Compiled:
+        _warn_once(f"{reason}: {_UNCOMPILED}")
+        return Compiled(function, False, "none", time.perf_counter() - start, 0.0, None)
+
     name = function.name()
     generator = ca.CodeGenerator(f"{name}.c", {"with_header": False})
     generator.add(function)
     source = generator.dump()
-    command = compiler_command()
+    try:
+        command = compiler_command()
+    except ParameterError as err:
+        return uncompiled(str(err))
     program = shutil.which(command[0]) if command else None
     if program is None:
-        _warn_once(
-            f"no C compiler {' '.join(command)!r} (set TURBINE_SYM_CC or CC): the fast path "
-            "runs uncompiled, with the same results, several times slower"
-        )
-        return Compiled(function, False, "none", time.perf_counter() - start, 0.0, None)
-    key = "\n".join([source, program, *command[1:], *flags, ca.__version__])
-    digest = hashlib.sha256(key.encode()).hexdigest()[:24]
+        return uncompiled(f"no C compiler {' '.join(command)!r} (set TURBINE_SYM_CC or CC)")
     folder = cache_folder()
-    library = folder / f"{name}-{digest}.so"
-    compile_seconds = 0.0
-    cache = "disk"
-    if not library.is_file():
+    refused = _refused_folder(folder)
+    if refused is not None:
+        return uncompiled(refused)
+    key = "\n".join([source, program, *command[1:], *flags, ca.__version__])
+    library = folder / f"{name}-{hashlib.sha256(key.encode()).hexdigest()[:24]}.so"
+    loaded = _load_verified(name, library)
+    if loaded is not None:
+        return Compiled(loaded, True, "disk", time.perf_counter() - start, 0.0, str(library))
+    try:
+        compile_seconds = _build([program, *command[1:]], flags, source, folder, library)
+    except _BuildError as err:
+        return uncompiled(f"compiling {name} with {program} failed ({err})")
+    try:
+        loaded = ca.external(name, str(library))
+    except RuntimeError as err:
+        _discard(library)
+        return uncompiled(
+            f"{program} built {library}, which does not load ({_load_error(err, library)})"
+        )
+    return Compiled(loaded, True, "new", time.perf_counter() - start, compile_seconds, str(library))
+
+
+def _first_line(err: BaseException) -> str:
+    text = str(err).strip()
+    return text.splitlines()[0] if text else type(err).__name__
+
+
+def _load_error(err: RuntimeError, library: Path) -> str:
+    """Why ``casadi.external`` could not load ``library``: the loader's own words for the path
+    as given (CasADi also tries it under its search folders), else the error's first line."""
+    said = f"Error code: {library}:"
+    for line in str(err).splitlines():
+        if line.strip().startswith(said):
+            return line.strip().removeprefix("Error code: ")
+    return _first_line(err)
+
+
+def _refused_folder(folder: Path) -> str | None:
+    """Create the cache folder private to the user; why it cannot be used, or None."""
+    try:
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+        info = folder.stat()
+    except OSError as err:
+        return f"the cache folder {folder} cannot be created ({err.strerror or err})"
+    if info.st_uid != os.getuid():
+        return (
+            f"the cache folder {folder} belongs to user id {info.st_uid}, expected yours "
+            f"({os.getuid()}): not used"
+        )
+    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        return (
+            f"the cache folder {folder} has mode {stat.S_IMODE(info.st_mode):#o}, writable by "
+            "group or others, expected 0o700 (chmod 700 it): not used"
+        )
+    return None
+
+
+def _distrusted(library: Path) -> str | None:
+    """Why the cached ``library`` must not be loaded (checked before loading), or None."""
+    info = library.lstat()
+    if not stat.S_ISREG(info.st_mode):
+        return "not a regular file"
+    if info.st_uid != os.getuid():
+        return f"owned by user id {info.st_uid}, expected yours ({os.getuid()})"
+    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        return f"mode {stat.S_IMODE(info.st_mode):#o} lets group or others write it"
+    record = library.with_name(library.name + DIGEST_SUFFIX)
+    try:
+        recorded = record.read_text(encoding="ascii").strip()
+    except (OSError, UnicodeDecodeError):
+        return f"no readable digest record {record.name}"
+    if _digest(library) != recorded:
+        return f"its SHA-256 differs from the one recorded in {record.name} when it was built"
+    return None
+
+
+def _load_verified(name: str, library: Path) -> ca.Function | None:
+    """The cached library, loaded once it is proved to be the one built here; None (after a
+    warning line, the library deleted) when it is absent, unproved or does not load."""
+    if not library.exists() and not library.is_symlink():
+        return None
+    problem = _distrusted(library)
+    if problem is None:
         try:
-            compile_seconds = _build(command, flags, source, folder, library)
-        except (OSError, subprocess.SubprocessError) as err:
-            reason = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-            _warn_once(
-                f"compiling {name} failed ({reason}): the fast path runs uncompiled, with the "
-                "same results, several times slower"
-            )
-            return Compiled(function, False, "none", time.perf_counter() - start, 0.0, None)
-        cache = "new"
-    loaded = ca.external(name, str(library))
-    return Compiled(loaded, True, cache, time.perf_counter() - start, compile_seconds, str(library))
+            return ca.external(name, str(library))
+        except RuntimeError as err:
+            problem = f"it does not load ({_load_error(err, library)})"
+    logger.warning("cached library %s not used: %s; building it again", library, problem)
+    _discard(library)
+    return None
+
+
+def _digest(path: Path) -> str:
+    with path.open("rb") as handle:
+        return hashlib.file_digest(handle, "sha256").hexdigest()
+
+
+def _discard(library: Path) -> None:
+    """Delete a library and its digest record."""
+    for path in (library, library.with_name(library.name + DIGEST_SUFFIX)):
+        path.unlink(missing_ok=True)
 
 
 def _build(
     command: list[str], flags: tuple[str, ...], source: str, folder: Path, library: Path
 ) -> float:
-    """Compile ``source`` into ``library`` (atomically); returns the compiler's time (s)."""
-    folder.mkdir(parents=True, exist_ok=True)
+    """Compile ``source`` into ``library`` and record its digest (each file atomically, the
+    record first); returns the compiler's time (s). Raises :class:`_BuildError`."""
     with tempfile.TemporaryDirectory(dir=folder, prefix=".build-") as work:
-        c_file = Path(work) / "source.c"
-        c_file.write_text(source, encoding="utf-8")
-        built = Path(work) / "library.so"
+        Path(work, "source.c").write_text(source, encoding="utf-8")
         start = time.perf_counter()
-        run = subprocess.run(
-            [*command, *flags, str(c_file), "-o", str(built), "-lm"],
-            capture_output=True,
-            text=True,
-            timeout=COMPILE_TIMEOUT,
-            check=False,
-        )
+        stderr = _run_compiler([*command, *flags, "source.c", "-o", "library.so", "-lm"], work)
         seconds = time.perf_counter() - start
-        if run.returncode != 0:
-            first = (run.stderr.strip() or f"exit code {run.returncode}").splitlines()[0]
-            raise subprocess.SubprocessError(first)
-        os.replace(built, library)  # same folder: atomic
+        built = Path(work, "library.so")
+        if not built.is_file():
+            raise _BuildError(f"it wrote no library; {stderr or 'it said nothing'}")
+        built.chmod(0o700)
+        record = Path(work, "library.sha256")
+        record.write_text(_digest(built) + "\n", encoding="ascii")
+        os.replace(record, library.with_name(library.name + DIGEST_SUFFIX))  # same folder
+        os.replace(built, library)
     return seconds
+
+
+def _run_compiler(arguments: list[str], work: str) -> str:
+    """Run the compiler in ``work`` for at most :data:`COMPILE_TIMEOUT`; the first line of
+    what it printed on stderr. Raises :class:`_BuildError` when it cannot start, fails or
+    times out (then it and everything it started are killed)."""
+    try:
+        process = subprocess.Popen(
+            arguments,
+            cwd=work,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+            errors="replace",
+            start_new_session=True,  # its own process group, killed as a whole
+        )
+    except OSError as err:
+        raise _BuildError(f"it cannot be run: {err.strerror or err}") from None
+    with process:
+        try:
+            _, stderr = process.communicate(timeout=COMPILE_TIMEOUT)
+        except subprocess.TimeoutExpired:
+            raise _BuildError(
+                f"no result within COMPILE_TIMEOUT = {COMPILE_TIMEOUT:g} s; stopped"
+            ) from None
+        finally:
+            if process.poll() is None:  # timed out or interrupted
+                os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+    first = stderr.strip().splitlines()[0] if stderr.strip() else ""
+    if process.returncode != 0:
+        raise _BuildError(first or f"exit code {process.returncode}")
+    return first
