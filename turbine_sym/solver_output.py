@@ -11,6 +11,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 from .interrupts import SIGNALS
+from .native import NATIVE_LOCK
 
 __all__ = ["MAX_LOGGED_LINES", "captured_solver_output"]
 
@@ -29,6 +30,10 @@ def captured_solver_output(logger: logging.Logger) -> Iterator[None]:
     with SIGINT and SIGTERM held back, so an interrupt never leaves them redirected; after an
     interrupt nothing is logged.
 
+    The descriptors are the process's: the block holds :data:`~turbine_sym.native.NATIVE_LOCK`,
+    so no other thread's native call or capture runs meanwhile (what another thread prints
+    through them while the block runs is captured with the solver's output).
+
     Parameters
     ----------
     logger : logging.Logger
@@ -39,9 +44,9 @@ def captured_solver_output(logger: logging.Logger) -> Iterator[None]:
     None
         Control to the block, with descriptors 1 and 2 sent to a temporary file.
     """
-    sys.stdout.flush()
-    sys.stderr.flush()
-    with tempfile.TemporaryFile(mode="w+b") as sink:
+    with NATIVE_LOCK, tempfile.TemporaryFile(mode="w+b") as sink:
+        sys.stdout.flush()
+        sys.stderr.flush()
         saved = [os.dup(1), os.dup(2)]
         interrupted = False
         try:

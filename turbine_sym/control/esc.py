@@ -32,6 +32,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ParameterError
+from ..native import serialised
 from ..plant.cp_slice import cp_slice
 from ..plant.degradation import DegradationModel, DegradedSurface, get_degradation
 from ..plant.model import TurbineModel
@@ -171,6 +172,7 @@ def loop_parameters(settings: ESCSettings, model: TurbineModel, *, on: float) ->
     return np.array([values[name] for name in LOOP_PARAMETERS], dtype=float)
 
 
+@serialised
 def esc_loop(
     model: TurbineModel,
     objective: str,

@@ -19,6 +19,7 @@ from typing import Any
 
 import casadi as ca
 
+from ..native import serialised
 from ..plant.equations import CASADI
 from ..plant.model import TurbineModel
 from .objectives import Objective, get_objective, signal_map
@@ -125,6 +126,7 @@ class ObjectiveSystem:
     jacobians: ca.Function
 
 
+@serialised
 def objective_system(model: TurbineModel, name: str, log_power: bool = False) -> ObjectiveSystem:
     """The :class:`ObjectiveSystem` of objective ``name`` (built once per model).
 

@@ -24,6 +24,7 @@ from scipy.optimize import brentq
 
 from ..control.settings import ESCSettings
 from ..errors import NoSteadyStateError
+from ..native import serialised
 from ..plant.model import TurbineModel
 from ..plant.steady_state import largest_steady_gain
 from ..validation import positive
@@ -314,6 +315,7 @@ def _or_none(value: float) -> float | None:
     return None if math.isnan(value) else float(value)
 
 
+@serialised
 def predict_convergence(
     model: TurbineModel,
     settings: ESCSettings,
@@ -425,6 +427,7 @@ def _averaged_trajectory(
     return np.concatenate([[0.0], solution.t]), np.concatenate([[k0], solution.y[0]])
 
 
+@serialised
 def best_phase(
     model: TurbineModel, settings: ESCSettings, *, K_star: float, tolerance: float = 0.01
 ) -> dict[str, object]:
@@ -524,6 +527,7 @@ class ConvergenceMap:
     K_inf_over_Kstar: np.ndarray
 
 
+@serialised
 def convergence_map(
     model: TurbineModel,
     settings: ESCSettings,

@@ -27,6 +27,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..control.settings import ESCSettings
+from ..native import serialised
 from ..plant.model import TurbineModel
 from ..validation import positive
 from .linearization import (
@@ -161,6 +162,7 @@ def static_curvature(model: TurbineModel, settings: ESCSettings, K_star: float) 
     return float((slope[1] - slope[0]) / (gains[1] - gains[0]))
 
 
+@serialised
 def design_esc(
     model: TurbineModel,
     settings: ESCSettings,
@@ -284,6 +286,7 @@ def published_tuning_applies(model: TurbineModel, settings: ESCSettings, K_star:
     )
 
 
+@serialised
 def resolve_settings(
     model: TurbineModel, settings: ESCSettings, *, K_star: float
 ) -> tuple[ESCSettings, dict[str, str]]:

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..native import serialised
 from ..plant.model import TurbineModel
 from ..plant.steady_state import steady_rotor_speed
 from ..validation import positive
@@ -102,6 +103,7 @@ def _loss(d: dict[str, np.ndarray], amplitude: float, omega: float) -> np.ndarra
     return -(d["P_w"] * x2_mean + d["P_ww"] * x1_squared / 2)
 
 
+@serialised
 def dither_loss(
     model: TurbineModel,
     K: float | np.ndarray,

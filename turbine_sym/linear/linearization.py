@@ -21,6 +21,7 @@ from ..control.objective_system import objective_system
 from ..control.operating_point import OperatingPoint
 from ..control.settings import ESCSettings
 from ..errors import ParameterError, UnknownNameError
+from ..native import serialised
 from ..plant.model import TurbineModel
 from ..plant.steady_state import steady_rotor_speed
 from ..validation import finite_array
@@ -239,6 +240,7 @@ def _steady_states(model, system, gains, op, scale, omega_bar=None):
     return q, np.asarray(system.steady_state.map(gains.size)(omega_bar, gains, q)), omega_bar
 
 
+@serialised
 def objective_matrices(
     model: TurbineModel,
     objective: str,
@@ -289,6 +291,7 @@ def objective_matrices(
     )
 
 
+@serialised
 def linearize(
     model: TurbineModel,
     K: float | np.ndarray,
@@ -372,6 +375,7 @@ def pg_zero(lin: Linearization) -> float:
     return float(pg.A[0, 0] - pg.C[0, 0] * pg.B[0, 0] / pg.D[0, 0])
 
 
+@serialised
 def pg_zero_crossing_gain(
     model: TurbineModel, bracket: tuple[float, float], op: OperatingPoint | None = None
 ) -> float:
@@ -405,6 +409,7 @@ def pg_zero_crossing_gain(
     return float(brentq(zero_at, *bracket, xtol=1e-15 * bracket[1], rtol=1e-15))
 
 
+@serialised
 def phase_compensation(model: TurbineModel, settings: ESCSettings, K_star: float) -> float:
     """Phase of ``HPF(j wd) P(j wd)`` just below K*, the paper's phase compensation (deg).
 
@@ -431,6 +436,7 @@ def phase_compensation(model: TurbineModel, settings: ESCSettings, K_star: float
     return float(np.degrees(np.angle(response)))
 
 
+@serialised
 def dither_response(
     model: TurbineModel,
     settings: ESCSettings,

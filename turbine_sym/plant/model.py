@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 
+from ..native import serialised
 from .degradation import get_degradation
 from .equations import CASADI, RotorConstants, plant_signals
 from .turbine import Turbine
@@ -152,6 +153,7 @@ def build_model(turbine: Turbine) -> TurbineModel:
     )
 
 
+@serialised
 def degraded_model(model: TurbineModel, degradation: str, levels: Mapping[str, float]):
     """The model of a turbine degraded to some levels.
 

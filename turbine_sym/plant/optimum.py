@@ -24,6 +24,7 @@ import numpy as np
 
 from ..control.operating_point import OperatingPoint
 from ..errors import NoOptimumError, SolverError
+from ..native import serialised
 from .model import TurbineModel
 from .steady_state import gain_of_tsr
 
@@ -312,6 +313,7 @@ def cp_optimum(surface, pitch: float) -> tuple[float, float]:
     return _route_a(surface, pitch)[2:]
 
 
+@serialised
 def find_optimum(model: TurbineModel, op: OperatingPoint | None = None) -> Optimum:
     """Compute K* by the two routes and the 2-D Cp optimum.
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import NoSteadyStateError, ParameterError
+from ..native import serialised
 from ..validation import finite_array, positive
 from .equations import CASADI, steady_gain
 from .model import TurbineModel, rotor_constants
@@ -14,6 +15,7 @@ __all__ = ["gain_of_tsr", "largest_steady_gain", "steady_rotor_speed"]
 _BRACKET_POINTS = 2001
 
 
+@serialised
 def gain_of_tsr(model: TurbineModel, tsr: np.ndarray, pitch: float | None = None) -> np.ndarray:
     """Torque gain ``K(lambda) = pi rho R^5 Cp(lambda, beta) / (2 lambda^3)``.
 
@@ -52,6 +54,7 @@ def _gain_scan(model: TurbineModel, pitch: float) -> tuple[np.ndarray, np.ndarra
     return model.cache[key]
 
 
+@serialised
 def largest_steady_gain(model: TurbineModel, pitch: float | None = None) -> float:
     """The largest gain with a steady state inside the Cp table.
 
@@ -89,6 +92,7 @@ def _stable_brackets(model: TurbineModel, gains: np.ndarray, pitch: float) -> np
     return guess
 
 
+@serialised
 def steady_rotor_speed(
     model: TurbineModel,
     K: float | np.ndarray,

@@ -49,6 +49,7 @@ from pathlib import Path
 import casadi as ca
 
 from ..errors import ParameterError
+from ..native import serialised
 
 __all__ = [
     "COMPILE_TIMEOUT",
@@ -155,6 +156,7 @@ def _warn_once(message: str) -> None:
         logger.warning(message)
 
 
+@serialised
 def compile_function(function: ca.Function, flags: tuple[str, ...] = FLAGS) -> Compiled:
     """``function`` as machine code, from the disk cache (verified) or compiled now.
 

@@ -32,6 +32,7 @@ from ..control.settings import ESCSettings
 from ..errors import NoSteadyStateError, ParameterError, UnknownNameError
 from ..interrupts import raise_if_interrupted, watching_signals
 from ..linear.design import resolve_settings
+from ..native import serialised
 from ..plant.model import TurbineModel, degraded_model
 from ..plant.optimum import find_optimum
 from ..plant.steady_state import steady_rotor_speed
@@ -304,6 +305,7 @@ def _validity_flags(model: TurbineModel, omega: np.ndarray, power: np.ndarray) -
     return tuple(found)
 
 
+@serialised
 def simulate_esc(
     model: TurbineModel,
     settings: ESCSettings | None = None,
@@ -326,6 +328,10 @@ def simulate_esc(
         ``settings.sensors`` adds measurement noise (a sample period makes the controller
         discrete: :mod:`~turbine_sym.simulation.sampled`); ``t_on = horizon`` runs the fixed
         gain K_tilde(0).
+
+        Threads may share a model, but runs on one model are serialised
+        (:data:`~turbine_sym.native.NATIVE_LOCK`); use processes for parallelism (the
+        sweep runner does).
     K_star : float, optional
         Optimal gain (N m s^2); computed by :func:`~turbine_sym.plant.optimum.find_optimum`
         if None.
