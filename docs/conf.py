@@ -46,11 +46,13 @@ html_static_path: list[str] = []
 
 nitpicky = True
 #: Types of other packages in signatures and annotations (documented elsewhere: no intersphinx,
-#: so the build needs no network), the type variable of ``turbine_sym.validation.lookup``, and
-#: the pieces Sphinx splits a nested ``Callable[[...], tuple[...]]`` annotation into.
+#: so the build needs no network), the type variables of ``turbine_sym.validation.lookup`` and
+#: ``turbine_sym.native.serialised``, and the pieces Sphinx splits a nested
+#: ``Callable[[...], tuple[...]]`` annotation into.
 nitpick_ignore_regex = [
     (r"py:.*", r"~?(numpy|casadi|sympy|control|matplotlib|xarray|collections|pathlib|logging)\b.*"),
     (r"py:class", r"turbine_sym\.validation\.T"),
+    (r"py:class", r"(turbine_sym\.native\.)?_[PR]"),
     (r"py:class", r"tuple\[.*"),
 ]
 
