@@ -33,6 +33,7 @@ writes a library that does not load. :func:`compile_function` never raises on an
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import logging
 import os
@@ -201,7 +202,7 @@ def compile_function(function: ca.Function, flags: tuple[str, ...] = FLAGS) -> C
         return Compiled(loaded, True, "disk", time.perf_counter() - start, 0.0, str(library))
     try:
         compile_seconds = _build([program, *command[1:]], flags, source, folder, library)
-    except _BuildError as err:
+    except (_BuildError, OSError) as err:  # OSError: the cache folder cannot be written
         return uncompiled(f"compiling {name} with {program} failed ({err})")
     try:
         loaded = ca.external(name, str(library))
@@ -272,7 +273,10 @@ def _load_verified(name: str, library: Path) -> ca.Function | None:
     warning line, the library deleted) when it is absent, unproved or does not load."""
     if not library.exists() and not library.is_symlink():
         return None
-    problem = _distrusted(library)
+    try:
+        problem = _distrusted(library)
+    except OSError as err:
+        problem = f"it cannot be read ({err.strerror or err})"
     if problem is None:
         try:
             return ca.external(name, str(library))
@@ -289,9 +293,11 @@ def _digest(path: Path) -> str:
 
 
 def _discard(library: Path) -> None:
-    """Delete a library and its digest record."""
+    """Delete a library and its digest record, as far as the folder allows (a folder that
+    cannot be written makes the rebuild fail, and that says so)."""
     for path in (library, library.with_name(library.name + DIGEST_SUFFIX)):
-        path.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):
+            path.unlink(missing_ok=True)
 
 
 def _build(
