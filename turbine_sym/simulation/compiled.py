@@ -3,8 +3,8 @@
 :func:`compile_function` generates the C code of a function (``casadi.CodeGenerator``),
 builds it with the system C compiler into a shared library and loads it with
 ``casadi.external``. The library is cached under a name carrying the SHA-256 of everything
-that determines it: the C source, the compiler command and flags, and the CasADi version. A
-later process with the same function loads it without compiling.
+that determines it: the C source, the compiler command and flags, the CasADi version and the
+cache's layout. A later process with the same function loads it without compiling.
 
 What the cache holds is proved before it is loaded (loading a library runs its code: its
 constructors). Next to every library ``<name>.so`` lies ``<name>.so.sha256``, the SHA-256 of
@@ -72,6 +72,10 @@ COMPILE_TIMEOUT = 60.0
 
 #: Suffix of the file holding the SHA-256 of a library's bytes.
 DIGEST_SUFFIX = ".sha256"
+
+#: Part of every cache key: libraries cached before digests were recorded (which would all be
+#: rebuilt with a warning) are never looked at.
+_LAYOUT = "digest-recorded/1"
 
 _UNCOMPILED = "the fast path runs uncompiled, with the same results, several times slower"
 
@@ -195,7 +199,7 @@ def compile_function(function: ca.Function, flags: tuple[str, ...] = FLAGS) -> C
     refused = _refused_folder(folder)
     if refused is not None:
         return uncompiled(refused)
-    key = "\n".join([source, program, *command[1:], *flags, ca.__version__])
+    key = "\n".join([_LAYOUT, source, program, *command[1:], *flags, ca.__version__])
     library = folder / f"{name}-{hashlib.sha256(key.encode()).hexdigest()[:24]}.so"
     loaded = _load_verified(name, library)
     if loaded is not None:
