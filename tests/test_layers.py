@@ -14,7 +14,17 @@ PACKAGE = Path(turbine_sym.__file__).parent
 #: Layer of each top-level module or subpackage, lowest first.
 LAYERS = {
     **dict.fromkeys(
-        ("errors", "validation", "io", "registry", "version", "interrupts", "solver_output"), 0
+        (
+            "errors",
+            "validation",
+            "io",
+            "registry",
+            "version",
+            "interrupts",
+            "solver_output",
+            "native",
+        ),
+        0,
     ),
     "plant": 1,
     "control": 2,

@@ -34,6 +34,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ParameterError
+from ..native import serialised
 from ..plant.cp_slice import cp_slice
 from ..plant.degradation import DegradationModel, DegradedSurface, get_degradation
 from ..plant.model import TurbineModel
@@ -178,6 +179,7 @@ def loop_parameters(settings: ESCSettings, model: TurbineModel, *, on: float) ->
     return np.array([values[n] for n in (*controller.parameter_names, *LOOP_OWN_PARAMETERS)])
 
 
+@serialised
 def esc_loop(
     model: TurbineModel,
     objective: str,

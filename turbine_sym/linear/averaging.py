@@ -26,6 +26,7 @@ from ..control.controller import AveragedMap, get_controller
 from ..control.dither_demodulation import require_dither_demodulation
 from ..control.settings import ESCSettings
 from ..errors import NoAveragedMapError, NoSteadyStateError
+from ..native import serialised
 from ..plant.model import TurbineModel
 from ..plant.steady_state import largest_steady_gain
 from ..validation import positive
@@ -342,6 +343,7 @@ def averaged_map(settings: ESCSettings) -> AveragedMap:
     return controller.averaged
 
 
+@serialised
 def predict_convergence(
     model: TurbineModel,
     settings: ESCSettings,
@@ -454,6 +456,7 @@ def _averaged_trajectory(
     return np.concatenate([[0.0], solution.t]), np.concatenate([[k0], solution.y[0]])
 
 
+@serialised
 def best_phase(
     model: TurbineModel, settings: ESCSettings, *, K_star: float, tolerance: float = 0.01
 ) -> dict[str, object]:
@@ -554,6 +557,7 @@ class ConvergenceMap:
     K_inf_over_Kstar: np.ndarray
 
 
+@serialised
 def convergence_map(
     model: TurbineModel,
     settings: ESCSettings,

@@ -30,6 +30,7 @@ from ..control.controller import get_controller
 from ..control.dither_demodulation import DITHER_DEMODULATION, require_dither_demodulation
 from ..control.settings import ESCSettings
 from ..errors import ParameterError
+from ..native import serialised
 from ..plant.model import TurbineModel
 from ..validation import positive
 from .linearization import (
@@ -164,6 +165,7 @@ def static_curvature(model: TurbineModel, settings: ESCSettings, K_star: float) 
     return float((slope[1] - slope[0]) / (gains[1] - gains[0]))
 
 
+@serialised
 def design_esc(
     model: TurbineModel,
     settings: ESCSettings,
@@ -288,6 +290,7 @@ def published_tuning_applies(model: TurbineModel, settings: ESCSettings, K_star:
     )
 
 
+@serialised
 def resolve_settings(
     model: TurbineModel, settings: ESCSettings, *, K_star: float
 ) -> tuple[ESCSettings, dict[str, str]]:
