@@ -263,3 +263,50 @@ wind = {model = "turbulent"}
     bad = _write(tmp_path, "[grid]\nwind = [1, 2]\n", name="bad.toml")
     with pytest.raises(SettingsFileError, match="dotted keys"):
         read_sweep_config(bad)
+
+
+def _prepared(tmp_path, config):
+    """The store of ``config`` in ``tmp_path / "out"``, created (nothing run)."""
+    store = SweepStore(tmp_path / "out")
+    store.prepare(config, config.load_turbine())
+    return store
+
+
+def test_another_version_or_other_code_is_refused(tmp_path, monkeypatch):
+    """A store made by another version of turbine_sym, or by other code of the same version,
+    is not resumed: its finished scenarios were computed by that code."""
+    from turbine_sym.sweeps import config as config_module
+    from turbine_sym.sweeps import store as store_module
+
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    store = _prepared(tmp_path, config)
+    monkeypatch.setattr(config_module, "code_digest", lambda: "0" * 64)
+    with pytest.raises(SweepStoreError, match="code digest differs"):
+        store.prepare(config, config.load_turbine())
+    monkeypatch.undo()
+    for module in (config_module, store_module):
+        monkeypatch.setattr(module, "__version__", "0.0.1")
+    with pytest.raises(SweepStoreError, match=r"turbine_sym .*, this is"):
+        store.prepare(config, config.load_turbine())
+
+
+def test_code_digest_covers_the_package_source():
+    from turbine_sym import code_digest
+
+    digest = code_digest()
+    assert len(digest) == 64 and int(digest, 16) >= 0
+    assert code_digest() is digest  # once per process
+
+
+def test_an_edited_wind_file_is_another_sweep(tmp_path):
+    """Wind files are fingerprinted by their bytes, not their path."""
+    wind = tmp_path / "wind.csv"
+    wind.write_text("0, 8.0\n5000, 8.0\n")
+    text = SMALL + f'wind = {{model = "file", path = "{wind}"}}\n'
+    config = read_sweep_config(_write(tmp_path, text))
+    assert config.input_files() == (str(wind),)
+    store = _prepared(tmp_path, config)
+    store.prepare(config, config.load_turbine())  # the same bytes: the same sweep
+    wind.write_text("0, 8.0\n5000, 8.2\n")
+    with pytest.raises(SweepStoreError, match=r"input file .*wind.csv changed since"):
+        store.prepare(config, config.load_turbine())

@@ -11,6 +11,7 @@ first use (``turbine_sym.linear.symbolic`` holds the rest).
 
 __version__ = "0.2.0"
 
+from .code_digest import code_digest
 from .control.esc import ESCLoop, esc_loop
 from .control.objective_system import ObjectiveSystem, objective_system
 from .control.objectives import (
@@ -178,6 +179,7 @@ __all__ = [
     "best_phase",
     "build_model",
     "closed_form",
+    "code_digest",
     "convergence_map",
     "design_esc",
     "dither_loss",

@@ -43,6 +43,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from .. import __version__
+from ..code_digest import code_digest
 from ..control.settings import ESCSettings
 from ..errors import (
     ParameterError,
@@ -54,6 +56,7 @@ from ..errors import (
 from ..io import read_toml_file, toml_line
 from ..plant.turbine import Turbine
 from ..plant.turbine_file import load_turbine, turbines
+from ..plant.wind import read_wind_file
 from ..simulation.simulate import check_method
 from ..validation import bounded, check_keys
 
@@ -206,6 +209,35 @@ class SweepConfig:
             "trajectory_step": self.trajectory_step,
         }
 
+    def input_files(self) -> tuple[str, ...]:
+        """The files the scenarios read besides the turbine's: the wind series files.
+
+        Returns
+        -------
+        tuple of str
+            The ``path`` of a fixed ``wind`` and every value of a swept ``wind.path``, sorted,
+            as given (a relative path is read from the working folder).
+        """
+        fixed = self.settings.get("wind")
+        paths = {fixed.get("path")} if isinstance(fixed, Mapping) else set()
+        paths.update(dict(self.grid).get("wind.path", ()))
+        return tuple(sorted(path for path in paths if isinstance(path, str)))
+
+    def input_digests(self) -> dict[str, str]:
+        """The SHA-256 of each of :meth:`input_files`' bytes, read now.
+
+        Returns
+        -------
+        dict
+            Path -> hex SHA-256 of the file's bytes.
+
+        Raises
+        ------
+        WindFileError
+            If a wind file is missing or no longer a valid series (naming it).
+        """
+        return {path: read_wind_file(path)[2] for path in self.input_files()}
+
     def fingerprint(self, turbine: Turbine) -> str:
         """A digest of what the results depend on.
 
@@ -217,14 +249,19 @@ class SweepConfig:
         Returns
         -------
         str
-            Hex SHA-256 of the turbine's fingerprint, the grid, the settings and the
-            trajectory spacing (not the file's path or layout).
+            Hex SHA-256 of the turbine's fingerprint, the grid, the settings, the trajectory
+            spacing, the bytes of every input file (:meth:`input_digests`), the package's
+            version and its code (:func:`~turbine_sym.code_digest.code_digest`); not the
+            configuration file's path or layout.
         """
         payload = {
             "turbine": turbine.fingerprint(),
             "grid": [[name, list(values)] for name, values in self.grid],
             "settings": dict(sorted(self.settings.items())),
             "trajectory_step": self.trajectory_step,
+            "inputs": self.input_digests(),
+            "version": __version__,
+            "code": code_digest(),
         }
         return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 

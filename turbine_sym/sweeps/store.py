@@ -17,7 +17,9 @@ half-written scenario is never read as done. :func:`open_sweep` reads both, the 
 over the merged arrays.
 
 A folder holds one sweep: a run with another configuration (other grid, settings, turbine
-content or trajectory spacing) is refused, never mixed in.
+content or trajectory spacing), other input files' bytes (a wind series file edited since),
+another version of turbine_sym or other code (:func:`~turbine_sym.code_digest.code_digest`) is
+refused, never mixed in.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ import xarray as xr
 import zarr
 
 from .. import __version__
+from ..code_digest import code_digest
 from ..errors import SweepStoreError
 from ..io import atomic_write, atomic_write_json
 from ..plant.turbine import Turbine
@@ -343,6 +346,8 @@ def _record(config: SweepConfig, turbine: Turbine) -> dict:
         "turbine": turbine.name,
         "turbine_fingerprint": turbine.fingerprint(),
         "version": __version__,
+        "code_digest": code_digest(),
+        "inputs": config.input_digests(),
         "dims": list(config.dims),
         "shape": list(config.shape),
         "coordinates": {name: list(values) for name, values in config.grid},
@@ -356,7 +361,15 @@ def _difference(theirs: dict, mine: dict) -> str:
         return f"turbine {theirs.get('turbine')!r} with other content"
     a, b = theirs.get("config", {}), mine["config"]
     changed = [key for key in ("grid", "settings", "trajectory_step") if a.get(key) != b[key]]
-    return "its " + " and ".join(changed) + " differ" if changed else "another version"
+    if changed:
+        return "its " + " and ".join(changed) + " differ"
+    inputs = theirs.get("inputs", {})
+    edited = sorted(path for path, digest in mine["inputs"].items() if inputs.get(path) != digest)
+    if edited:
+        return "input file " + ", ".join(edited) + " changed since"
+    if theirs.get("version") != mine["version"]:
+        return f"turbine_sym {theirs.get('version')}, this is {mine['version']}"
+    return "other code of turbine_sym " + mine["version"] + " (the code digest differs)"
 
 
 def open_sweep(folder: str | Path) -> xr.Dataset:
