@@ -310,3 +310,29 @@ def test_an_edited_wind_file_is_another_sweep(tmp_path):
     wind.write_text("0, 8.0\n5000, 8.2\n")
     with pytest.raises(SweepStoreError, match=r"input file .*wind.csv changed since"):
         store.prepare(config, config.load_turbine())
+
+
+@pytest.mark.parametrize("field", ["step", "scheme"])
+def test_a_swept_field_never_collides_with_a_store_variable(tmp_path, field):
+    values = "[0.5, 1.0]" if field == "step" else '["rk4", "exprk4"]'
+    text = SMALL.replace("psi_deg = [0, 30]", f"{field} = {values}")
+    with pytest.raises(SettingsFileError, match=f"{field}: the sweep store has a variable") as err:
+        read_sweep_config(_write(tmp_path, text))
+    assert err.value.line == 6
+
+
+def test_store_size_limits_name_the_field_and_the_size(tmp_path):
+    text = SMALL.replace("trajectory_step = 250.0", "trajectory_step = 1e-9")
+    with pytest.raises(SettingsFileError, match=r"trajectory_step = 1e-09 s .* TiB") as err:
+        read_sweep_config(_write(tmp_path, text))
+    assert err.value.line == 2 and "3e+12 time points" in str(err.value)
+    values = ", ".join(str(v) for v in range(1000))
+    gains = ", ".join(str(0.5 + v / 100) for v in range(50))
+    text = SMALL.replace("trajectory_step = 250.0", "trajectory_step = 0.3")
+    text = text.replace(
+        "psi_deg = [0, 30]", f"psi_deg = [{values}]\nK_tilde0_over_Kstar = [{gains}]"
+    )
+    with pytest.raises(
+        SettingsFileError, match=r"100000 scenarios of 10001 time points need a store of 22.4 GiB"
+    ):
+        read_sweep_config(_write(tmp_path, text, "big.toml"))

@@ -7,7 +7,8 @@
 
 from .config import SweepConfig, read_sweep_config
 from .runner import SweepSummary, sweep
-from .store import SWEEP_STATUSES, open_sweep
+from .store import open_sweep
+from .variables import SWEEP_STATUSES
 
 __all__ = [
     "SWEEP_STATUSES",

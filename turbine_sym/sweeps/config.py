@@ -59,14 +59,28 @@ from ..plant.turbine_file import load_turbine, turbines
 from ..plant.wind import read_wind_file
 from ..simulation.simulate import check_method
 from ..validation import bounded, check_keys
+from .variables import SCALARS, STORE_VARIABLES, TRAJECTORIES
 
-__all__ = ["DEFAULT_TRAJECTORY_STEP", "MAX_SCENARIOS", "SweepConfig", "read_sweep_config"]
+__all__ = [
+    "DEFAULT_TRAJECTORY_STEP",
+    "MAX_SCENARIOS",
+    "MAX_STORE_BYTES",
+    "MAX_TIME_POINTS",
+    "SweepConfig",
+    "read_sweep_config",
+]
 
 #: Spacing of the stored trajectories when the configuration does not give one (s).
 DEFAULT_TRAJECTORY_STEP = 100.0
 
 #: Most scenarios one sweep may hold.
 MAX_SCENARIOS = 1_000_000
+
+#: Most points of the stored trajectories' time grid (``sweep.json`` lists them).
+MAX_TIME_POINTS = 100_000
+
+#: Largest store one sweep may allocate (bytes, before compression: 8 per value).
+MAX_STORE_BYTES = 16 * 2**30
 
 #: Longest configuration file (bytes).
 MAX_CONFIG_BYTES = 1_000_000
@@ -183,6 +197,47 @@ class SweepConfig:
         """
         return ESCSettings.from_mapping(expand({**self.settings, **self.values(index)}))
 
+    @property
+    def end(self) -> float:
+        """The longest horizon of the scenarios (s): the end of the trajectories' grid."""
+        if "horizon" in self.dims:
+            return max(dict(self.grid)["horizon"])
+        return self.settings_at(0).horizon
+
+    def time_points(self) -> int:
+        """Number of points of :meth:`time_grid`, counted without building it.
+
+        Returns
+        -------
+        int
+            ``ceil(end / trajectory_step) + 1`` (at most one more than the grid holds).
+        """
+        return math.ceil(self.end / self.trajectory_step) + 1
+
+    def time_grid(self) -> np.ndarray:
+        """Times of the stored trajectories (s).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``0, trajectory_step, 2 trajectory_step, ...`` below :attr:`end`, then
+            :attr:`end`.
+        """
+        times = self.trajectory_step * np.arange(self.time_points() - 1)
+        return np.append(times[times < self.end], self.end)
+
+    def store_bytes(self) -> int:
+        """Size of the arrays the store allocates, before compression.
+
+        Returns
+        -------
+        int
+            Bytes: 8 per value of every per-scenario variable (and ``done``) and of every
+            trajectory at every :meth:`time_grid` point.
+        """
+        per_scenario = len(SCALARS) + 1 + len(TRAJECTORIES) * self.time_points()
+        return 8 * self.size * per_scenario
+
     def load_turbine(self) -> Turbine:
         """The configuration's turbine.
 
@@ -294,9 +349,12 @@ class SweepConfig:
         ------
         SettingsFileError
             For unknown keys, an unknown or unreadable turbine, empty or repeated grid
-            values, a field both swept and fixed, more than :data:`MAX_SCENARIOS`
-            scenarios, or any value (alone or in a combination) that ESCSettings refuses;
-            naming the source and, with ``text``, the line.
+            values, a field both swept and fixed, a swept field named as a store variable
+            (``step``, ``scheme``: :data:`~turbine_sym.sweeps.variables.STORE_VARIABLES`),
+            more than :data:`MAX_SCENARIOS` scenarios, more than :data:`MAX_TIME_POINTS`
+            trajectory points or a store larger than :data:`MAX_STORE_BYTES`, or any value
+            (alone or in a combination) that ESCSettings refuses; naming the source and,
+            with ``text``, the line.
         """
         where = _Where(str(source), text)
         if not isinstance(mapping, Mapping):
@@ -321,6 +379,14 @@ class SweepConfig:
         grid = _flatten(_table(mapping["grid"], "grid", where), where)
         if not grid:
             raise where.error("grid", "expected at least one swept field")
+        for key in grid:
+            if key in STORE_VARIABLES:
+                raise where.error(
+                    f"grid.{key}",
+                    f"{key}: the sweep store has a variable of this name, so it cannot also be "
+                    f"a dimension (the store's names: {', '.join(STORE_VARIABLES)}); fix {key} "
+                    "under [settings] and run one sweep per value",
+                )
         for key in (*settings, *grid):
             if key.split(".", 1)[0] in RECORD_FIELDS and "." in key:
                 continue
@@ -359,6 +425,7 @@ class SweepConfig:
         )
         if config.size > MAX_SCENARIOS:
             raise where.error("grid", f"{config.size} scenarios; at most {MAX_SCENARIOS}")
+        _check_store_size(config, where)
         for combination in itertools.product(*(values for _, values in validated)):
             chosen = dict(zip(config.dims, combination, strict=True))
             _valid({**fixed, **chosen}, where, f"grid.{config.dims[0]}", combination=chosen)
@@ -401,6 +468,35 @@ class _Where:
     def error(self, key: str | None, message: str) -> SettingsFileError:
         line = toml_line(self.text, key) if self.text is not None and key else None
         return SettingsFileError(self.source, line, message)
+
+
+def _bytes(count: float) -> str:
+    """A size in bytes in binary units (``291 TiB``)."""
+    units = ("B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB")
+    power = 0
+    while power < len(units) - 1 and count >= 1024 ** (power + 1):
+        power += 1
+    return f"{count / 1024**power:.3g} {units[power]}"
+
+
+def _check_store_size(config: SweepConfig, where: _Where) -> None:
+    """Refuse a configuration whose store would exceed :data:`MAX_TIME_POINTS` or
+    :data:`MAX_STORE_BYTES`, saying what it would need."""
+    points, need = config.time_points(), config.store_bytes()
+    if points > MAX_TIME_POINTS:
+        raise where.error(
+            "trajectory_step",
+            f"trajectory_step = {config.trajectory_step:g} s over the {config.end:g}-s horizon "
+            f"needs {points:.4g} time points ({_bytes(need)} of store); at most "
+            f"{MAX_TIME_POINTS}: a trajectory_step of at least "
+            f"{config.end / (MAX_TIME_POINTS - 1):.3g} s",
+        )
+    if need > MAX_STORE_BYTES:
+        raise where.error(
+            "grid",
+            f"{config.size} scenarios of {points} time points need a store of {_bytes(need)}; "
+            f"at most {_bytes(MAX_STORE_BYTES)}: fewer scenarios or a longer trajectory_step",
+        )
 
 
 def _turbine_spec(value: object, where: _Where) -> str:

@@ -41,45 +41,13 @@ from ..code_digest import code_digest
 from ..errors import SweepStoreError
 from ..io import atomic_write, atomic_write_json
 from ..plant.turbine import Turbine
-from ..simulation.result import STATUSES
 from .config import SweepConfig
+from .variables import SCALARS, TRAJECTORIES
 
-__all__ = [
-    "FORMAT",
-    "SCALARS",
-    "SWEEP_STATUSES",
-    "TRAJECTORIES",
-    "SweepStore",
-    "open_sweep",
-]
+__all__ = ["FORMAT", "SweepStore", "open_sweep"]
 
 #: Format tag of ``sweep.json`` and of the Zarr group's attributes.
-FORMAT = "turbine_sym.sweep/1"
-
-#: Statuses in a sweep: a run's, ``error`` (the scenario raised, e.g. no steady state at
-#: its wind speed) and ``pending`` (not finished yet).
-SWEEP_STATUSES = (*STATUSES, "error", "pending")
-
-#: Per-scenario variables: dtype, fill value, unit, description.
-SCALARS: dict[str, tuple[str, object, str, str]] = {
-    "K_final_over_Kstar": ("f8", np.nan, "-", "K_tilde at the stop time over K*"),
-    "status": ("<U17", "pending", "", "how the run ended: " + ", ".join(SWEEP_STATUSES)),
-    "settled": ("?", False, "", "ended normally and stopped moving (ESCResult.settled)"),
-    "t_stop": ("f8", np.nan, "s", "time of the last valid state"),
-    "drift_over_Kstar": ("f8", np.nan, "-", "movement of period-averaged K_tilde, last window"),
-    "K_star": ("f8", np.nan, "N m s^2", "optimal gain at the scenario's operating point"),
-    "scheme": ("<U8", "", "", "fast-path scheme (empty for other methods)"),
-    "step": ("f8", np.nan, "s", "fast-path step"),
-    "run_seconds": ("f8", np.nan, "s", "wall time of the run on its worker"),
-    "message": ("<U200", "", "", "why the run stopped (empty when ok)"),
-}
-
-#: Per-scenario trajectories on the common time grid: unit, description.
-TRAJECTORIES: dict[str, tuple[str, str]] = {
-    "K_tilde": ("N m s^2", "integrator state K_tilde at the time"),
-    "P_r": ("W", "aerodynamic power, mean over the interval ending at the time"),
-    "P_g": ("W", "generator power, mean over the interval ending at the time"),
-}
+FORMAT = "turbine_sym.sweep/2"
 
 #: Largest number of scenarios in one chunk of a per-scenario variable.
 _SCALAR_CHUNK = 65_536
@@ -333,11 +301,6 @@ class SweepStore:
 
 
 def _record(config: SweepConfig, turbine: Turbine) -> dict:
-    horizons = [config.settings_at(0).horizon]
-    if "horizon" in config.dims:
-        horizons = list(dict(config.grid)["horizon"])
-    end = max(horizons)
-    time = np.union1d(np.arange(0.0, end, config.trajectory_step), [end])
     return {
         "format": FORMAT,
         "fingerprint": config.fingerprint(turbine),
@@ -351,7 +314,7 @@ def _record(config: SweepConfig, turbine: Turbine) -> dict:
         "dims": list(config.dims),
         "shape": list(config.shape),
         "coordinates": {name: list(values) for name, values in config.grid},
-        "time": time.tolist(),
+        "time": config.time_grid().tolist(),
     }
 
 
