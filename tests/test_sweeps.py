@@ -336,3 +336,115 @@ def test_store_size_limits_name_the_field_and_the_size(tmp_path):
         SettingsFileError, match=r"100000 scenarios of 10001 time points need a store of 22.4 GiB"
     ):
         read_sweep_config(_write(tmp_path, text, "big.toml"))
+
+
+def _scenario(store, index, status="ok", scheme="rk4"):
+    """A finished scenario's record as run_scenario gives it (values made up)."""
+    n_time = len(store.read_record()["time"])
+    return {
+        "index": index,
+        "K_final_over_Kstar": 0.5 + index,
+        "status": status,
+        "settled": True,
+        "t_stop": 3000.0,
+        "drift_over_Kstar": 1e-4,
+        "K_star": 2.0,
+        "scheme": scheme,
+        "step": 1.0,
+        "run_seconds": 0.01,
+        "message": "",
+        **{name: np.full(n_time, 1.0 + index) for name in ("K_tilde", "P_r", "P_g")},
+    }
+
+
+def test_a_folder_the_sweep_did_not_create_is_refused(tmp_path):
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    for made in ("results.zarr", "journal"):
+        out = tmp_path / f"with-{made}"
+        (out / made).mkdir(parents=True)
+        (out / made / "data").write_text("someone's")
+        with pytest.raises(SweepStoreError, match=f"found {made} and no sweep.json"):
+            sweep(config, out, workers=1)
+        assert (out / made / "data").read_text() == "someone's"  # nothing deleted
+        assert not (out / "sweep.json").exists()
+
+
+def test_a_journal_entry_of_another_sweep_is_refused(tmp_path):
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    other = read_sweep_config(_write(tmp_path, SMALL.replace("[0, 30]", "[0, 31]"), "b.toml"))
+    store = _prepared(tmp_path, config)
+    theirs = SweepStore(tmp_path / "theirs")
+    theirs.prepare(other, other.load_turbine())
+    theirs.record(_scenario(theirs, 1))
+    store.journal.mkdir()
+    os.replace(theirs.journal / "1.npz", store.journal / "1.npz")
+    for read in (lambda: open_sweep(store.folder), lambda: sweep(config, store.folder, workers=1)):
+        with pytest.raises(SweepStoreError, match=r"journal[/\\]1.npz: a journal entry of another"):
+            read()
+
+
+def test_a_damaged_journal_entry_names_the_file(tmp_path):
+    """Journal entries are renamed into place only when complete: a truncated one was damaged
+    since, and is refused (not read as done, not a traceback)."""
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    store = _prepared(tmp_path, config)
+    store.record(_scenario(store, 2))
+    path = store.journal / "2.npz"
+    path.write_bytes(path.read_bytes()[:300])
+    for read in (lambda: open_sweep(store.folder), lambda: sweep(config, store.folder, workers=1)):
+        with pytest.raises(SweepStoreError, match=r"2.npz: expected a complete journal entry"):
+            read()
+
+
+@pytest.mark.parametrize("damage", ["deleted", "garbage"])
+def test_a_lost_or_damaged_chunk_is_an_error_not_nan(tmp_path, damage):
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    store = _prepared(tmp_path, config)
+    store.record(_scenario(store, 0))
+    assert store.merge() == 1 and open_sweep(store.folder).status.values[0, 0] == "ok"
+    chunk = next((store.zarr_path / "K_final_over_Kstar").glob("[0-9]*"))
+    if damage == "deleted":
+        chunk.unlink()
+    else:
+        chunk.write_bytes(b"garbage" * 10)
+    store.record(_scenario(store, 3))
+    for read in (lambda: open_sweep(store.folder), lambda: sweep(config, store.folder, workers=1)):
+        with pytest.raises(SweepStoreError, match="variable 'K_final_over_Kstar'"):
+            read()
+
+
+def test_the_store_keeps_whole_names_and_statuses(tmp_path):
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    store = _prepared(tmp_path, config)
+    long_status, long_scheme = "a_status_of_a_new_integrator", "rosenbrock_w_order_3"
+    store.record(_scenario(store, 0, status=long_status, scheme=long_scheme))
+    store.record(_scenario(store, 1, status="integrator_failed"))
+    store.merge()
+    store.record(_scenario(store, 2, status="gain_not_positive", scheme=long_scheme))
+    ds = open_sweep(store.folder)
+    assert ds.status.values.tolist() == [
+        [long_status, "integrator_failed"],
+        ["gain_not_positive", "pending"],
+    ]
+    assert ds.scheme.values.tolist() == [[long_scheme, "rk4"], [long_scheme, ""]]
+    assert store.statuses() == {long_status: 1, "integrator_failed": 1, "gain_not_positive": 1}
+
+
+def test_the_store_reads_with_plain_xarray_and_round_trips_netcdf(tmp_path):
+    xr = pytest.importorskip("xarray")
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    store = _prepared(tmp_path, config)
+    store.record(_scenario(store, 0))
+    store.merge()
+    store.record(_scenario(store, 1))
+    plain = xr.open_zarr(store.zarr_path, consolidated=False).load()
+    assert plain.psi_deg.values.tolist() == [0.0, 30.0] and plain.time.values[0] == 0.0
+    assert plain.done.dtype == bool and plain.done.values.tolist() == [[True, False], [False] * 2]
+    assert plain.status.values.tolist() == [["ok", "pending"], ["pending", "pending"]]
+    assert plain.psi_deg.attrs["units"] == "deg" and plain.time.attrs["units"] == "s"
+    assert plain.objective.attrs["units"] == ""
+    ds = open_sweep(store.folder)
+    assert ds.psi_deg.attrs["units"] == "deg" and ds.time.attrs["units"] == "s"
+    ds.to_netcdf(tmp_path / "sweep.nc", engine="scipy")
+    with xr.open_dataset(tmp_path / "sweep.nc", engine="scipy") as back:
+        assert back.load().identical(ds)

@@ -45,7 +45,8 @@ import numpy as np
 
 from .. import __version__
 from ..code_digest import code_digest
-from ..control.settings import ESCSettings
+from ..control.sensors import COMMON as SENSOR_PARAMETERS
+from ..control.settings import SETTING_BOUNDS, ESCSettings
 from ..errors import (
     ParameterError,
     ParameterTypeError,
@@ -90,6 +91,10 @@ _FIELDS = tuple(f.name for f in fields(ESCSettings))
 
 #: Settings that are records whose parameters a grid sweeps by dotted keys.
 RECORD_FIELDS = ("wind", "sensors")
+
+#: Units of the numeric settings that :data:`~turbine_sym.control.settings.SETTING_BOUNDS`
+#: leaves out (the operating point's and the phase); other settings are not quantities.
+OTHER_UNITS = {"V": "m/s", "pitch_deg": "deg", "Td": "s", "Kd": "-", "psi_deg": "deg"}
 
 
 def expand(mapping: Mapping[str, object]) -> dict[str, object]:
@@ -237,6 +242,30 @@ class SweepConfig:
         """
         per_scenario = len(SCALARS) + 1 + len(TRAJECTORIES) * self.time_points()
         return 8 * self.size * per_scenario
+
+    def units(self) -> dict[str, str]:
+        """The unit of each swept field (the ``units`` of its coordinate).
+
+        Returns
+        -------
+        dict
+            Dimension -> unit (``"s"``, ``"deg"``, ``"-"`` for a pure number, ``""`` for what
+            is no quantity: a name, a flag, a seed, a path).
+        """
+        first = self.settings_at(0)
+        units = {}
+        for key in self.dims:
+            if "." not in key:
+                units[key] = SETTING_BOUNDS.get(key, (None, None, OTHER_UNITS.get(key, "")))[2]
+                continue
+            head, tail = key.split(".", 1)
+            record = getattr(first, head)
+            if head == "wind":
+                units[key] = record.record.parameter(tail).unit
+            else:
+                known = {**SENSOR_PARAMETERS, **record.record.parameters}
+                units[key] = known[tail][0] if tail in known else ""
+        return units
 
     def load_turbine(self) -> Turbine:
         """The configuration's turbine.

@@ -13,19 +13,19 @@ __all__ = ["SCALARS", "STORE_VARIABLES", "SWEEP_STATUSES", "TRAJECTORIES"]
 #: its wind speed) and ``pending`` (not finished yet).
 SWEEP_STATUSES = (*STATUSES, "error", "pending")
 
-#: Per-scenario variables: dtype, value of a scenario not
+#: Per-scenario variables: dtype (``str``: text of any length), value of a scenario not
 #: finished yet, unit, description.
 SCALARS: dict[str, tuple[object, object, str, str]] = {
     "K_final_over_Kstar": ("f8", np.nan, "-", "K_tilde at the stop time over K*"),
-    "status": ("<U17", "pending", "", "how the run ended: " + ", ".join(SWEEP_STATUSES)),
+    "status": (str, "pending", "", "how the run ended: " + ", ".join(SWEEP_STATUSES)),
     "settled": ("?", False, "", "ended normally and stopped moving (ESCResult.settled)"),
     "t_stop": ("f8", np.nan, "s", "time of the last valid state"),
     "drift_over_Kstar": ("f8", np.nan, "-", "movement of period-averaged K_tilde, last window"),
     "K_star": ("f8", np.nan, "N m s^2", "optimal gain at the scenario's operating point"),
-    "scheme": ("<U8", "", "", "fast-path scheme (empty for other methods)"),
+    "scheme": (str, "", "", "fast-path scheme (empty for other methods)"),
     "step": ("f8", np.nan, "s", "fast-path step"),
     "run_seconds": ("f8", np.nan, "s", "wall time of the run on its worker"),
-    "message": ("<U200", "", "", "why the run stopped (empty when ok)"),
+    "message": (str, "", "", "why the run stopped (empty when ok)"),
 }
 
 #: Per-scenario trajectories on the common time grid: unit, description.
