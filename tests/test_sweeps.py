@@ -280,10 +280,10 @@ def test_another_version_or_other_code_is_refused(tmp_path, monkeypatch):
 
     config = read_sweep_config(_write(tmp_path, SMALL))
     store = _prepared(tmp_path, config)
-    monkeypatch.setattr(config_module, "code_digest", lambda: "0" * 64)
-    with pytest.raises(SweepStoreError, match="code digest differs"):
-        store.prepare(config, config.load_turbine())
-    monkeypatch.undo()
+    with monkeypatch.context() as patch:
+        patch.setattr(config_module, "code_digest", lambda: "0" * 64)
+        with pytest.raises(SweepStoreError, match="code digest differs"):
+            store.prepare(config, config.load_turbine())
     for module in (config_module, store_module):
         monkeypatch.setattr(module, "__version__", "0.0.1")
     with pytest.raises(SweepStoreError, match=r"turbine_sym .*, this is"):
@@ -448,3 +448,67 @@ def test_the_store_reads_with_plain_xarray_and_round_trips_netcdf(tmp_path):
     ds.to_netcdf(tmp_path / "sweep.nc", engine="scipy")
     with xr.open_dataset(tmp_path / "sweep.nc", engine="scipy") as back:
         assert back.load().identical(ds)
+
+
+def test_a_sweep_keeps_few_scenarios_in_flight(tmp_path, monkeypatch):
+    """Scenarios are submitted in a bounded window, not all at once (a 1e6-scenario sweep held
+    every future): never more than IN_FLIGHT_PER_WORKER per worker submitted and unwritten."""
+    from concurrent.futures import Future
+
+    from turbine_sym.sweeps import runner
+
+    counts = {"submitted": 0, "written": 0, "most": 0}
+
+    class Pool:
+        """Runs each scenario when submitted, here (no processes)."""
+
+        def __init__(self, count, mp_context, initializer, initargs):
+            initializer(*initargs)
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return None
+
+        def submit(self, run, *args):
+            counts["submitted"] += 1
+            counts["most"] = max(counts["most"], counts["submitted"] - counts["written"])
+            future = Future()
+            future.set_result(run(*args))
+            return future
+
+    record = SweepStore.record
+
+    def counted(self, scenario):
+        counts["written"] += 1
+        record(self, scenario)
+
+    monkeypatch.setattr(runner, "ProcessPoolExecutor", Pool)
+    monkeypatch.setattr(SweepStore, "record", counted)
+    psi = ", ".join(str(v) for v in range(-40, 40, 4))
+    config = read_sweep_config(_write(tmp_path, SMALL.replace("[0, 30]", f"[{psi}]")))
+    summary = sweep(config, tmp_path / "out", workers=2, progress=False)
+    assert summary.ran == 40 and counts["written"] == 40 and counts["submitted"] == 39
+    assert 1 <= counts["most"] <= 8  # 2 workers x IN_FLIGHT_PER_WORKER
+
+
+def test_cli_exit_code_says_when_scenarios_failed(tmp_path, monkeypatch, capsys):
+    """Exit 1 while any scenario of the sweep has no result (error, integrator_failed), on
+    the run that failed and on every rerun; the summary counts them. (Runs the ESC stopped
+    early are results: test_killed_sweep_resumes exits 0 with left_cp_table scenarios.)"""
+    from turbine_sym import NoSteadyStateError
+    from turbine_sym.sweeps import runner
+
+    def no_steady_state(*args, **kwargs):
+        raise NoSteadyStateError("no steady state (made up)")
+
+    argv = ["sweep", str(_write(tmp_path, SMALL)), "--out", str(tmp_path / "o")]
+    argv += ["--workers", "1", "--json", "--no-progress"]
+    with monkeypatch.context() as patch:
+        patch.setattr(runner, "simulate_esc", no_steady_state)
+        assert main(argv) == 1
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["statuses"] == {"error": 4} and summary["failed"] == 4
+    assert main(argv) == 1  # nothing runs; the sweep still holds failed scenarios
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["failed"] == 4

@@ -12,9 +12,12 @@ TOML file into a resumable store). Every ESC setting is a flag named after its
 turbulent,intensity=0.1,seed=2`` and ``--sensors lowpass,w_std=1e-3,sample_period=0.01``). A
 degraded rotor is ``--degraded MODEL NAME=VALUE ...`` with any turbine.
 
-Exit codes: 0 success; 1 a run stopped early (its status is printed); 2 bad input (one line
-on stderr; ``--debug``, anywhere on the line, shows the traceback); 130 interrupted by
-SIGINT (Ctrl-C), 143 by SIGTERM (one line on stderr; nothing half-done is saved).
+Exit codes: 0 success; 1 a run stopped early (its status is printed; for ``sweep``, a
+scenario of the sweep has no result, status ``integrator_failed`` or ``error``: the summary's
+``failed`` counts them, while runs the ESC stopped early, ``left_cp_table`` ..., are results
+a sweep maps, counted in its ``statuses``); 2 bad input (one line on stderr; ``--debug``,
+anywhere on the line, shows the traceback); 130 interrupted by SIGINT (Ctrl-C), 143 by
+SIGTERM (one line on stderr; nothing half-done is saved).
 """
 
 from __future__ import annotations
@@ -656,7 +659,7 @@ def _sweep_command(args: argparse.Namespace) -> int:
             f"--scheduler needs dask.distributed ({err}); pip install 'turbine_sym[dask]'"
         ) from None
     _print(summary.as_dict(), args.json)
-    return 0
+    return 0 if summary.failed == 0 else 1
 
 
 def _subcommand(
@@ -841,7 +844,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        The exit code: 0 success, 1 a run stopped early, 2 bad input (one line on stderr,
+        The exit code: 0 success, 1 a run stopped early (for ``sweep``: a scenario of the
+        sweep has no result, status ``integrator_failed`` or ``error``), 2 bad input (one
+        line on stderr,
         or the traceback with ``--debug``), 128 + the signal number when interrupted.
     """
     argv = list(sys.argv[1:] if argv is None else argv)

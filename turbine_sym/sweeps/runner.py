@@ -7,18 +7,22 @@ by default; one runs in this process) or on a ``dask.distributed`` cluster (``cl
 worker builds the turbine's model once and loads the compiled fast path from the disk cache
 (compiling it once per machine); K* is computed once per operating point.
 
-Rerunning a sweep into the same folder runs only what is not done yet.
+Rerunning a sweep into the same folder runs only what is not done yet. At most
+:data:`IN_FLIGHT_PER_WORKER` scenarios per worker are submitted and not yet finished at any
+time, so a sweep of a million scenarios holds a few dozen futures, not a million.
 """
 
 from __future__ import annotations
 
+import itertools
 import logging
 import multiprocessing
 import os
 import time
 from collections import Counter
-from collections.abc import Iterable, Iterator, Mapping
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Iterator, Mapping
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor
+from concurrent.futures import wait as wait_futures
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,6 +41,7 @@ from ..simulation.result import ESCResult
 from ..simulation.simulate import simulate_esc
 from .config import SweepConfig, read_sweep_config
 from .store import SweepStore
+from .variables import FAILED_STATUSES
 
 __all__ = ["SweepSummary", "run_scenario", "sweep"]
 
@@ -45,6 +50,9 @@ MERGE_SECONDS = 10.0
 
 #: ... or when this many scenarios wait in the journal.
 MERGE_ENTRIES = 1000
+
+#: Scenarios submitted and not yet finished, per worker: enough to keep every worker busy.
+IN_FLIGHT_PER_WORKER = 4
 
 
 @dataclass(frozen=True)
@@ -67,6 +75,10 @@ class SweepSummary:
         Wall time of the call (s).
     workers : str
         Where the scenarios ran (``"this process"``, ``"2 processes"``, a scheduler).
+    failed : int
+        Scenarios of the whole sweep (finished before or by this call) that have no result:
+        status ``integrator_failed`` or ``error``
+        (:data:`~turbine_sym.sweeps.variables.FAILED_STATUSES`).
     run_seconds : list of float
         Each scenario's own wall time on its worker (s), in completion order.
     """
@@ -78,6 +90,7 @@ class SweepSummary:
     statuses: dict[str, int]
     seconds: float
     workers: str
+    failed: int
     run_seconds: list[float] = field(default_factory=list, repr=False)
 
     def as_dict(self) -> dict[str, object]:
@@ -86,8 +99,8 @@ class SweepSummary:
         Returns
         -------
         dict
-            ``folder``, ``total``, ``done_before``, ``ran``, ``statuses``, ``seconds`` (s)
-            and ``workers``.
+            ``folder``, ``total``, ``done_before``, ``ran``, ``statuses``, ``seconds`` (s),
+            ``workers`` and ``failed``.
         """
         return {
             "folder": str(self.folder),
@@ -97,6 +110,7 @@ class SweepSummary:
             "statuses": dict(self.statuses),
             "seconds": self.seconds,
             "workers": self.workers,
+            "failed": self.failed,
         }
 
 
@@ -253,31 +267,46 @@ def _start_method() -> str:
     return "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
 
 
-def _pooled(pool: ProcessPoolExecutor, config, pending, grid) -> Iterator[dict]:
-    """Submit every scenario now (the workers start here), then yield them as they finish."""
-    futures = [pool.submit(_run_in_process, config, int(i), grid) for i in pending]
-
-    def finished() -> Iterator[dict]:
-        try:
-            for future in as_completed(futures):
-                yield future.result()
-        finally:
-            for future in futures:
-                future.cancel()
-
-    return finished()
-
-
-def _distributed(config, turbine, pending, grid, client) -> Iterable[dict]:
-    from distributed import as_completed as completed
-
-    shared = client.scatter([config, turbine, grid], broadcast=True)
-    futures = [client.submit(run_scenario, *shared[:2], int(i), shared[2]) for i in pending]
+def _bounded(
+    submit: Callable[[int], Any], wait: Callable[..., Any], pending: np.ndarray, limit: int
+) -> Iterator[dict]:
+    """The results of ``submit(index)`` for every pending index as they finish, with at most
+    ``limit`` submitted and not yet taken; those still running are cancelled when the
+    consumer stops. ``wait`` is ``concurrent.futures.wait`` or ``distributed.wait``."""
+    indices = (int(i) for i in pending)
+    running = {submit(i) for i in itertools.islice(indices, limit)}
     try:
-        for future in completed(futures):
-            yield future.result()
+        while running:
+            finished, unfinished = wait(running, return_when=FIRST_COMPLETED)
+            running = set(unfinished)
+            for future in finished:
+                yield future.result()
+                running.update(submit(i) for i in itertools.islice(indices, 1))
     finally:
-        client.cancel(futures)
+        for future in running:
+            future.cancel()
+
+
+def _pooled(pool: ProcessPoolExecutor, config, pending, grid, limit: int) -> Iterator[dict]:
+    """The scenarios run in the pool, at most ``limit`` in flight, as they finish."""
+    return _bounded(
+        lambda i: pool.submit(_run_in_process, config, i, grid), wait_futures, pending, limit
+    )
+
+
+def _distributed(config, turbine, pending, grid, client) -> Iterator[dict]:
+    """The scenarios run on the cluster, :data:`IN_FLIGHT_PER_WORKER` per worker thread in
+    flight, as they finish."""
+    from distributed import wait
+
+    config, turbine, grid = client.scatter([config, turbine, grid], broadcast=True)
+    threads = max(1, sum(client.nthreads().values()))
+    return _bounded(
+        lambda i: client.submit(run_scenario, config, turbine, i, grid),
+        wait,
+        pending,
+        IN_FLIGHT_PER_WORKER * threads,
+    )
 
 
 def sweep(
@@ -310,7 +339,7 @@ def sweep(
     -------
     SweepSummary
         How many scenarios there are, were done before and ran now, their statuses and
-        times, and where they ran.
+        times, where they ran, and how many of the whole sweep have no result.
 
     Raises
     ------
@@ -319,7 +348,9 @@ def sweep(
     ParameterError
         If ``workers`` is not an integer in [1, 1024].
     SweepStoreError
-        If ``out`` holds another sweep or another sweep is writing there.
+        If ``out`` holds another sweep or files of no sweep, another sweep is writing
+        there, or the store is damaged (a journal file or a chunk; see
+        :mod:`~turbine_sym.sweeps.store`).
     """
     config = _as_config(config)
     if workers is not None and (not isinstance(workers, int) or not 1 <= workers <= 1024):
@@ -365,7 +396,7 @@ def sweep(
                     initargs=(turbine,),
                 )
             )
-            results = _pooled(pool, config, pending[1:], grid)
+            results = _pooled(pool, config, pending[1:], grid, IN_FLIGHT_PER_WORKER * count)
         last_merge = time.perf_counter()
         bar = stack.enter_context(
             tqdm(
@@ -384,6 +415,7 @@ def sweep(
                 store.merge()
                 last_merge = time.perf_counter()
         store.merge()
+        failed = sum(n for status, n in store.statuses().items() if status in FAILED_STATUSES)
     return SweepSummary(
         folder=Path(out),
         total=config.size,
@@ -392,5 +424,6 @@ def sweep(
         statuses=dict(statuses),
         seconds=time.perf_counter() - started,
         workers=where,
+        failed=failed,
         run_seconds=seconds,
     )

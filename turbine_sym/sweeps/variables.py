@@ -7,11 +7,16 @@ import numpy as np
 
 from ..simulation.result import STATUSES
 
-__all__ = ["SCALARS", "STORE_VARIABLES", "SWEEP_STATUSES", "TRAJECTORIES"]
+__all__ = ["FAILED_STATUSES", "SCALARS", "STORE_VARIABLES", "SWEEP_STATUSES", "TRAJECTORIES"]
 
 #: Statuses in a sweep: a run's, ``error`` (the scenario raised, e.g. no steady state at
 #: its wind speed) and ``pending`` (not finished yet).
 SWEEP_STATUSES = (*STATUSES, "error", "pending")
+
+#: Statuses of scenarios that have no result: the integrator gave up, or the scenario raised.
+#: A run the ESC itself stopped early (``left_cp_table``, ``stalled``, ``gain_not_positive``)
+#: is a result a sweep maps, not a failure.
+FAILED_STATUSES = ("integrator_failed", "error")
 
 #: Per-scenario variables: dtype (``str``: text of any length), value of a scenario not
 #: finished yet, unit, description.
