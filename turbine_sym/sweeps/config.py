@@ -335,7 +335,7 @@ class SweepConfig:
         str
             Hex SHA-256 of the turbine's fingerprint, the grid, the settings, the trajectory
             spacing, the bytes of every input file (:meth:`input_digests`), the package's
-            version and its code (:func:`~turbine_sym.code_digest.code_digest`); not the
+            version and its code (:func:`~turbine_sym.code_digest`); not the
             configuration file's path or layout.
         """
         payload = {

@@ -8,7 +8,7 @@ worker builds the turbine's model once and loads the compiled fast path from the
 (compiling it once per machine); K* is computed once per operating point.
 
 Rerunning a sweep into the same folder runs only what is not done yet. At most
-:data:`IN_FLIGHT_PER_WORKER` scenarios per worker are submitted and not yet finished at any
+``IN_FLIGHT_PER_WORKER`` scenarios per worker are submitted and not yet finished at any
 time, so a sweep of a million scenarios holds a few dozen futures, not a million.
 """
 

@@ -29,7 +29,7 @@ never read as ``status ok`` with NaN values.
 
 A folder holds one sweep: a run with another configuration (other grid, settings, turbine
 content or trajectory spacing), other input files' bytes (a wind series file edited since),
-another version of turbine_sym or other code (:func:`~turbine_sym.code_digest.code_digest`) is
+another version of turbine_sym or other code (:func:`~turbine_sym.code_digest`) is
 refused, never mixed in.
 """
 
