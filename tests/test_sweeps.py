@@ -397,19 +397,20 @@ def test_a_damaged_journal_entry_names_the_file(tmp_path):
 
 
 @pytest.mark.parametrize("damage", ["deleted", "garbage"])
-def test_a_lost_or_damaged_chunk_is_an_error_not_nan(tmp_path, damage):
+@pytest.mark.parametrize("variable", ["K_final_over_Kstar", "K_tilde", "done"])
+def test_a_lost_or_damaged_chunk_is_an_error_not_nan(tmp_path, damage, variable):
     config = read_sweep_config(_write(tmp_path, SMALL))
     store = _prepared(tmp_path, config)
     store.record(_scenario(store, 0))
     assert store.merge() == 1 and open_sweep(store.folder).status.values[0, 0] == "ok"
-    chunk = next((store.zarr_path / "K_final_over_Kstar").glob("[0-9]*"))
+    chunk = next((store.zarr_path / variable).glob("[0-9]*"))
     if damage == "deleted":
         chunk.unlink()
     else:
         chunk.write_bytes(b"garbage" * 10)
     store.record(_scenario(store, 3))
     for read in (lambda: open_sweep(store.folder), lambda: sweep(config, store.folder, workers=1)):
-        with pytest.raises(SweepStoreError, match="variable 'K_final_over_Kstar'"):
+        with pytest.raises(SweepStoreError, match=f"variable '{variable}'"):
             read()
 
 

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import fcntl
 import json
+import math
 import os
 import shutil
 import zipfile
@@ -256,22 +257,24 @@ class SweepStore:
 
     def _done(self, group: zarr.Group) -> np.ndarray:
         """``done``, after checking that no chunk holding a merged scenario is missing."""
-        array = group["done"]
-        if array.nchunks_initialized != array.nchunks:
+        with self._decoding("done"):
+            array = group["done"]
+            lost = array.nchunks - array.nchunks_initialized
+        if lost:
             raise SweepStoreError(
-                f"{self.zarr_path}: variable 'done' lost "
-                f"{array.nchunks - array.nchunks_initialized} of its {array.nchunks} chunks; "
+                f"{self.zarr_path}: variable 'done' lost {lost} of its {array.nchunks} chunks; "
                 f"{_DAMAGED}"
             )
         done = self._read(group, "done")
         position = np.argwhere(done)
         for name in (*SCALARS, *TRAJECTORIES):
-            array = group[name]
-            chunks = np.unique(position // np.array(array.chunks[: done.ndim]), axis=0)
-            extra = (0,) * (array.ndim - done.ndim)
-            present = set(os.listdir(self.zarr_path / name))
-            keys = (array.metadata.encode_chunk_key((*map(int, c), *extra)) for c in chunks)
-            lost = sum(key not in present for key in keys)
+            with self._decoding(name):
+                array = group[name]
+                chunks = np.unique(position // np.array(array.chunks[: done.ndim]), axis=0)
+                extra = (0,) * (array.ndim - done.ndim)
+                present = set(os.listdir(self.zarr_path / name))
+                keys = (array.metadata.encode_chunk_key((*map(int, c), *extra)) for c in chunks)
+                lost = sum(key not in present for key in keys)
             if lost:
                 raise SweepStoreError(
                     f"{self.zarr_path}: variable {name!r} lost {lost} chunk(s) holding finished "
@@ -286,13 +289,14 @@ class SweepStore:
 
     @contextmanager
     def _decoding(self, name: str) -> Iterator[None]:
-        """Reading or writing variable ``name``: a chunk that does not decode is refused
-        naming the variable."""
+        """Reading or writing variable ``name``: a chunk that does not decode (or the
+        variable gone) is refused naming the variable."""
         try:
             yield
         except _DAMAGE as err:
             raise SweepStoreError(
-                f"{self.zarr_path}: variable {name!r} has a damaged chunk ({err}); {_DAMAGED}"
+                f"{self.zarr_path}: variable {name!r} is damaged ({type(err).__name__}: {err}); "
+                f"{_DAMAGED}"
             ) from None
 
     @contextmanager
@@ -388,11 +392,12 @@ class SweepStore:
                 )
             index = int(entry["index"])
             lengths = {np.shape(entry[name]) for name in TRAJECTORIES}
-            if path.stem != str(index) or lengths != {(len(record["time"]),)}:
+            size = math.prod(record["shape"])
+            if path.stem != str(index) or index >= size or lengths != {(len(record["time"]),)}:
                 raise SweepStoreError(
-                    f"{path}: expected scenario {path.stem} with {len(record['time'])} times, "
-                    f"found scenario {index} with {sorted(lengths)}; remove it to run that "
-                    "scenario again"
+                    f"{path}: expected scenario {path.stem} (of {size}) with "
+                    f"{len(record['time'])} times, found scenario {index} with "
+                    f"{sorted(lengths)}; remove it to run that scenario again"
                 )
             entries[index] = entry
         return entries
