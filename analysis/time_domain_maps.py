@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.lines import Line2D
 
-from turbine_sym import open_sweep, predict_convergence, simulate_esc, sweep
+from turbine_sym import code_digest, open_sweep, predict_convergence, simulate_esc, sweep
 from turbine_sym.linear.averaging import ConvergenceMap, convergence_map
 from turbine_sym.plotting import map_legend_handles, objective_label, plot_convergence_map
 
@@ -123,8 +123,13 @@ def _checked(ctx: Context, ds, objective: str, psi: float, wd: float) -> dict:
 
 
 def time_domain_maps(ctx: Context) -> dict:
-    """K_final/K* of 40,000-s fast-path runs over psi x wd beside the averaged maps."""
-    out = ctx.out / "sweeps" / "time_domain_maps"
+    """K_final/K* of 40,000-s fast-path runs over psi x wd beside the averaged maps.
+
+    The sweep's folder is named after the package's code digest: an interrupted sweep of the
+    same code resumes there, while other code (which the store refuses to mix in) gets a
+    folder of its own.
+    """
+    out = ctx.out / "sweeps" / f"time_domain_maps-{code_digest()[:16]}"
     started = time.perf_counter()
     summary = sweep(_config(ctx), out)
     ds = open_sweep(out)

@@ -23,6 +23,7 @@ LAYERS = {
             "interrupts",
             "solver_output",
             "native",
+            "code_digest",
         ),
         0,
     ),

@@ -263,3 +263,253 @@ wind = {model = "turbulent"}
     bad = _write(tmp_path, "[grid]\nwind = [1, 2]\n", name="bad.toml")
     with pytest.raises(SettingsFileError, match="dotted keys"):
         read_sweep_config(bad)
+
+
+def _prepared(tmp_path, config):
+    """The store of ``config`` in ``tmp_path / "out"``, created (nothing run)."""
+    store = SweepStore(tmp_path / "out")
+    store.prepare(config, config.load_turbine())
+    return store
+
+
+def test_another_version_or_other_code_is_refused(tmp_path, monkeypatch):
+    """A store made by another version of turbine_sym, or by other code of the same version,
+    is not resumed: its finished scenarios were computed by that code."""
+    from turbine_sym.sweeps import config as config_module
+    from turbine_sym.sweeps import store as store_module
+
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    store = _prepared(tmp_path, config)
+    with monkeypatch.context() as patch:
+        patch.setattr(config_module, "code_digest", lambda: "0" * 64)
+        with pytest.raises(SweepStoreError, match="code digest differs"):
+            store.prepare(config, config.load_turbine())
+    for module in (config_module, store_module):
+        monkeypatch.setattr(module, "__version__", "0.0.1")
+    with pytest.raises(SweepStoreError, match=r"turbine_sym .*, this is"):
+        store.prepare(config, config.load_turbine())
+
+
+def test_code_digest_covers_the_package_source():
+    from turbine_sym import code_digest
+
+    digest = code_digest()
+    assert len(digest) == 64 and int(digest, 16) >= 0
+    assert code_digest() is digest  # once per process
+
+
+def test_an_edited_wind_file_is_another_sweep(tmp_path):
+    """Wind files are fingerprinted by their bytes, not their path."""
+    wind = tmp_path / "wind.csv"
+    wind.write_text("0, 8.0\n5000, 8.0\n")
+    text = SMALL + f'wind = {{model = "file", path = "{wind}"}}\n'
+    config = read_sweep_config(_write(tmp_path, text))
+    assert config.input_files() == (str(wind),)
+    store = _prepared(tmp_path, config)
+    store.prepare(config, config.load_turbine())  # the same bytes: the same sweep
+    wind.write_text("0, 8.0\n5000, 8.2\n")
+    with pytest.raises(SweepStoreError, match=r"input file .*wind.csv changed since"):
+        store.prepare(config, config.load_turbine())
+
+
+@pytest.mark.parametrize("field", ["step", "scheme"])
+def test_a_swept_field_never_collides_with_a_store_variable(tmp_path, field):
+    values = "[0.5, 1.0]" if field == "step" else '["rk4", "exprk4"]'
+    text = SMALL.replace("psi_deg = [0, 30]", f"{field} = {values}")
+    with pytest.raises(SettingsFileError, match=f"{field}: the sweep store has a variable") as err:
+        read_sweep_config(_write(tmp_path, text))
+    assert err.value.line == 6
+
+
+def test_store_size_limits_name_the_field_and_the_size(tmp_path):
+    text = SMALL.replace("trajectory_step = 250.0", "trajectory_step = 1e-9")
+    with pytest.raises(SettingsFileError, match=r"trajectory_step = 1e-09 s .* TiB") as err:
+        read_sweep_config(_write(tmp_path, text))
+    assert err.value.line == 2 and "3e+12 time points" in str(err.value)
+    values = ", ".join(str(v) for v in range(1000))
+    gains = ", ".join(str(0.5 + v / 100) for v in range(50))
+    text = SMALL.replace("trajectory_step = 250.0", "trajectory_step = 0.3")
+    text = text.replace(
+        "psi_deg = [0, 30]", f"psi_deg = [{values}]\nK_tilde0_over_Kstar = [{gains}]"
+    )
+    with pytest.raises(
+        SettingsFileError, match=r"100000 scenarios of 10001 time points need a store of 22.4 GiB"
+    ):
+        read_sweep_config(_write(tmp_path, text, "big.toml"))
+
+
+def _scenario(store, index, status="ok", scheme="rk4"):
+    """A finished scenario's record as run_scenario gives it (values made up)."""
+    n_time = len(store.read_record()["time"])
+    return {
+        "index": index,
+        "K_final_over_Kstar": 0.5 + index,
+        "status": status,
+        "settled": True,
+        "t_stop": 3000.0,
+        "drift_over_Kstar": 1e-4,
+        "K_star": 2.0,
+        "scheme": scheme,
+        "step": 1.0,
+        "run_seconds": 0.01,
+        "message": "",
+        **{name: np.full(n_time, 1.0 + index) for name in ("K_tilde", "P_r", "P_g")},
+    }
+
+
+def test_a_folder_the_sweep_did_not_create_is_refused(tmp_path):
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    for made in ("results.zarr", "journal"):
+        out = tmp_path / f"with-{made}"
+        (out / made).mkdir(parents=True)
+        (out / made / "data").write_text("someone's")
+        with pytest.raises(SweepStoreError, match=f"found {made} and no sweep.json"):
+            sweep(config, out, workers=1)
+        assert (out / made / "data").read_text() == "someone's"  # nothing deleted
+        assert not (out / "sweep.json").exists()
+
+
+def test_a_journal_entry_of_another_sweep_is_refused(tmp_path):
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    other = read_sweep_config(_write(tmp_path, SMALL.replace("[0, 30]", "[0, 31]"), "b.toml"))
+    store = _prepared(tmp_path, config)
+    theirs = SweepStore(tmp_path / "theirs")
+    theirs.prepare(other, other.load_turbine())
+    theirs.record(_scenario(theirs, 1))
+    store.journal.mkdir()
+    os.replace(theirs.journal / "1.npz", store.journal / "1.npz")
+    for read in (lambda: open_sweep(store.folder), lambda: sweep(config, store.folder, workers=1)):
+        with pytest.raises(SweepStoreError, match=r"journal[/\\]1.npz: a journal entry of another"):
+            read()
+
+
+def test_a_damaged_journal_entry_names_the_file(tmp_path):
+    """Journal entries are renamed into place only when complete: a truncated one was damaged
+    since, and is refused (not read as done, not a traceback)."""
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    store = _prepared(tmp_path, config)
+    store.record(_scenario(store, 2))
+    path = store.journal / "2.npz"
+    path.write_bytes(path.read_bytes()[:300])
+    for read in (lambda: open_sweep(store.folder), lambda: sweep(config, store.folder, workers=1)):
+        with pytest.raises(SweepStoreError, match=r"2.npz: expected a complete journal entry"):
+            read()
+
+
+@pytest.mark.parametrize("damage", ["deleted", "garbage"])
+@pytest.mark.parametrize("variable", ["K_final_over_Kstar", "K_tilde", "done"])
+def test_a_lost_or_damaged_chunk_is_an_error_not_nan(tmp_path, damage, variable):
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    store = _prepared(tmp_path, config)
+    store.record(_scenario(store, 0))
+    assert store.merge() == 1 and open_sweep(store.folder).status.values[0, 0] == "ok"
+    chunk = next((store.zarr_path / variable).glob("[0-9]*"))
+    if damage == "deleted":
+        chunk.unlink()
+    else:
+        chunk.write_bytes(b"garbage" * 10)
+    store.record(_scenario(store, 3))
+    for read in (lambda: open_sweep(store.folder), lambda: sweep(config, store.folder, workers=1)):
+        with pytest.raises(SweepStoreError, match=f"variable '{variable}'"):
+            read()
+
+
+def test_the_store_keeps_whole_names_and_statuses(tmp_path):
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    store = _prepared(tmp_path, config)
+    long_status, long_scheme = "a_status_of_a_new_integrator", "rosenbrock_w_order_3"
+    store.record(_scenario(store, 0, status=long_status, scheme=long_scheme))
+    store.record(_scenario(store, 1, status="integrator_failed"))
+    store.merge()
+    store.record(_scenario(store, 2, status="gain_not_positive", scheme=long_scheme))
+    ds = open_sweep(store.folder)
+    assert ds.status.values.tolist() == [
+        [long_status, "integrator_failed"],
+        ["gain_not_positive", "pending"],
+    ]
+    assert ds.scheme.values.tolist() == [[long_scheme, "rk4"], [long_scheme, ""]]
+    assert store.statuses() == {long_status: 1, "integrator_failed": 1, "gain_not_positive": 1}
+
+
+def test_the_store_reads_with_plain_xarray_and_round_trips_netcdf(tmp_path):
+    xr = pytest.importorskip("xarray")
+    config = read_sweep_config(_write(tmp_path, SMALL))
+    store = _prepared(tmp_path, config)
+    store.record(_scenario(store, 0))
+    store.merge()
+    store.record(_scenario(store, 1))
+    plain = xr.open_zarr(store.zarr_path, consolidated=False).load()
+    assert plain.psi_deg.values.tolist() == [0.0, 30.0] and plain.time.values[0] == 0.0
+    assert plain.done.dtype == bool and plain.done.values.tolist() == [[True, False], [False] * 2]
+    assert plain.status.values.tolist() == [["ok", "pending"], ["pending", "pending"]]
+    assert plain.psi_deg.attrs["units"] == "deg" and plain.time.attrs["units"] == "s"
+    assert plain.objective.attrs["units"] == ""
+    ds = open_sweep(store.folder)
+    assert ds.psi_deg.attrs["units"] == "deg" and ds.time.attrs["units"] == "s"
+    ds.to_netcdf(tmp_path / "sweep.nc", engine="scipy")
+    with xr.open_dataset(tmp_path / "sweep.nc", engine="scipy") as back:
+        assert back.load().identical(ds)
+
+
+def test_a_sweep_keeps_few_scenarios_in_flight(tmp_path, monkeypatch):
+    """Scenarios are submitted in a bounded window, not all at once (a 1e6-scenario sweep held
+    every future): never more than IN_FLIGHT_PER_WORKER per worker submitted and unwritten."""
+    from concurrent.futures import Future
+
+    from turbine_sym.sweeps import runner
+
+    counts = {"submitted": 0, "written": 0, "most": 0}
+
+    class Pool:
+        """Runs each scenario when submitted, here (no processes)."""
+
+        def __init__(self, count, mp_context, initializer, initargs):
+            initializer(*initargs)
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return None
+
+        def submit(self, run, *args):
+            counts["submitted"] += 1
+            counts["most"] = max(counts["most"], counts["submitted"] - counts["written"])
+            future = Future()
+            future.set_result(run(*args))
+            return future
+
+    record = SweepStore.record
+
+    def counted(self, scenario):
+        counts["written"] += 1
+        record(self, scenario)
+
+    monkeypatch.setattr(runner, "ProcessPoolExecutor", Pool)
+    monkeypatch.setattr(SweepStore, "record", counted)
+    psi = ", ".join(str(v) for v in range(-40, 40, 4))
+    config = read_sweep_config(_write(tmp_path, SMALL.replace("[0, 30]", f"[{psi}]")))
+    summary = sweep(config, tmp_path / "out", workers=2, progress=False)
+    assert summary.ran == 40 and counts["written"] == 40 and counts["submitted"] == 39
+    assert 1 <= counts["most"] <= 8  # 2 workers x IN_FLIGHT_PER_WORKER
+
+
+def test_cli_exit_code_says_when_scenarios_failed(tmp_path, monkeypatch, capsys):
+    """Exit 1 while any scenario of the sweep has no result (error, integrator_failed), on
+    the run that failed and on every rerun; the summary counts them. (Runs the ESC stopped
+    early are results: test_killed_sweep_resumes exits 0 with left_cp_table scenarios.)"""
+    from turbine_sym import NoSteadyStateError
+    from turbine_sym.sweeps import runner
+
+    def no_steady_state(*args, **kwargs):
+        raise NoSteadyStateError("no steady state (made up)")
+
+    argv = ["sweep", str(_write(tmp_path, SMALL)), "--out", str(tmp_path / "o")]
+    argv += ["--workers", "1", "--json", "--no-progress"]
+    with monkeypatch.context() as patch:
+        patch.setattr(runner, "simulate_esc", no_steady_state)
+        assert main(argv) == 1
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert summary["statuses"] == {"error": 4} and summary["failed"] == 4
+    assert main(argv) == 1  # nothing runs; the sweep still holds failed scenarios
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["failed"] == 4

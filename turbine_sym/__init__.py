@@ -9,6 +9,7 @@ exact SymPy linearizations and their proofs, :func:`plant_linearization`,
 first use (``turbine_sym.linear.symbolic`` holds the rest).
 """
 
+from .code_digest import code_digest
 from .control.controller import (
     CONTROLLERS,
     AveragedMap,
@@ -195,6 +196,7 @@ __all__ = [
     "best_phase",
     "build_model",
     "closed_form",
+    "code_digest",
     "convergence_map",
     "design_esc",
     "dither_loss",

@@ -2,12 +2,15 @@
 
 A run's key is the SHA-256 of everything that changes it: the turbine's fingerprint (table
 content and parameters), every requested setting (the integrator and its tolerances
-included), K* and the package version. A saved file is reused only if its name carries the
-key and its content loads, checks (:meth:`ESCResult.load`: status, shapes, finite values, a
-checksum over arrays and metadata) and matches the turbine, K* and every setting requested;
-a corrupt or foreign file (or a directory in its place) is set aside (renamed
-``*.corrupt``) with a warning and the run is computed again. Runs are written atomically
-when they finish, so an interruption loses nothing finished and leaves nothing half-written.
+included), K*, the package version and the digest of the package's source
+(:func:`~turbine_sym.code_digest.code_digest`): a run saved by other code, a changed constant
+in the ESC law or an upgrade, is computed again, never reused. A saved file is reused only
+if its name carries the key and its content loads, checks (:meth:`ESCResult.load`: status,
+shapes, finite values, a checksum over arrays and metadata) and matches the turbine, K* and
+every setting requested; a corrupt or foreign file (or a directory in its place) is set
+aside (renamed ``*.corrupt``) with a warning and the run is computed again. Runs are written
+atomically when they finish, so an interruption loses nothing finished and leaves nothing
+half-written.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ import logging
 import re
 from pathlib import Path
 
+from ..code_digest import code_digest
 from ..control.settings import ESCSettings
 from ..plant.model import TurbineModel
 from ..version import __version__
@@ -45,13 +49,15 @@ def run_key(model: TurbineModel, settings: ESCSettings, K_star: float) -> str:
     Returns
     -------
     str
-        Hex SHA-256 of the turbine's fingerprint, the settings, K* and the package version.
+        Hex SHA-256 of the turbine's fingerprint, the settings, K*, the package version and
+        the code digest.
     """
     payload = {
         "turbine": model.turbine.fingerprint(),
         "settings": settings.as_dict(),
         "K_star": K_star,
         "version": __version__,
+        "code": code_digest(),
     }
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
