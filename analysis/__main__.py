@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 from turbine_sym import OperatingPoint, load_turbine
+from turbine_sym.arguments import StrictParser
 from turbine_sym.errors import TurbineSymError, UnknownNameError
 from turbine_sym.interrupts import raise_if_interrupted, watching_signals
 from turbine_sym.io import check_writable, remove_stale_temporaries
@@ -62,7 +63,7 @@ def _selected(names: list[str] | None, full: bool, done: set[str]) -> list[Study
     return [s for s in STUDIES if s.name in wanted]
 
 
-class _Parser(argparse.ArgumentParser):
+class _Parser(StrictParser):
     def error(self, message: str):  # one line, exit code 2, no usage dump
         self.exit(2, f"error: {self.prog}: {message} (see {self.prog} --help)\n")
 

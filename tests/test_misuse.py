@@ -566,3 +566,67 @@ def test_atomic_writes_get_ordinary_permissions(tmp_path):
     finally:
         os.umask(previous)
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+# --- The command lines take options as spelt, each once ----------------------------------
+
+
+def _pipeline_exit(argv: list[str]) -> int:
+    """The pipeline's exit code; argparse's errors end it with SystemExit."""
+    try:
+        return _pipeline(argv)
+    except SystemExit as stop:
+        return stop.code
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["simulate", "--T", "3000"], ["unrecognized arguments: --T 3000"]),
+        (["simulate", "--psi", "0"], ["unrecognized arguments: --psi 0"]),
+        (["simulate", "--amp", "0.1"], ["unrecognized arguments: --amp 0.1"]),
+        (["predict", "--k", "1"], ["unrecognized arguments: --k 1"]),
+        (["simulate", "--sa", "run.npz"], ["unrecognized arguments: --sa run.npz"]),
+        (["optimum", "--tur", "bar10"], ["unrecognized arguments: --tur bar10"]),
+        (
+            ["optimum", "--degraded", "cp_scale", "c=0.9", "--degraded", "cp_scale", "c=0.5"],
+            ["--degraded given twice", "--degraded cp_scale c=0.9", "--degraded cp_scale c=0.5"],
+        ),
+        (["optimum", "--V", "8", "--V=9"], ["--V given twice", "--V 8", "--V 9"]),
+        (
+            ["linearize", "--gains", "0.98", "1.02", "--gains", "1"],
+            ["--gains given twice (--gains 0.98 1.02, then --gains 1)"],
+        ),
+        (["simulate", "--json", "--json"], ["--json given twice"]),
+        (["sweep", "x.toml", "--out", "a", "--out=b"], ["--out given twice", "--out a", "--out b"]),
+    ],
+)
+def test_cli_refuses_abbreviations_and_repeated_options(capsys, monkeypatch, argv, words):
+    import turbine_sym.cli
+    import turbine_sym.sweeps
+
+    monkeypatch.setattr(turbine_sym.cli, "build_model", _fail_if_called)
+    monkeypatch.setattr(turbine_sym.sweeps, "sweep", _fail_if_called)
+    _one_line_error(capsys, argv, *words)
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["--tur", "bar10"], ["unrecognized arguments: --tur bar10"]),
+        (["--ful"], ["unrecognized arguments: --ful"]),
+        (["--V", "8", "--V=9"], ["--V given twice", "--V 8", "--V 9"]),
+        (["--only", "linearization", "--only", "report"], ["--only given twice"]),
+    ],
+)
+def test_pipeline_refuses_abbreviations_and_repeated_options(
+    tmp_path, capsys, monkeypatch, argv, words
+):
+    import analysis.__main__
+
+    monkeypatch.setattr(analysis.__main__, "Context", _fail_if_called)
+    assert _pipeline_exit(["--out", str(tmp_path), *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    for word in words:
+        assert word in err, err

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .arguments import StrictParser
 from .control.objectives import OBJECTIVES
 from .control.operating_point import OperatingPoint
 from .control.settings import ESCSettings
@@ -62,7 +63,7 @@ class _UsageError(TurbineSymError, ValueError):
     """A command-line argument is malformed."""
 
 
-class _Parser(argparse.ArgumentParser):
+class _Parser(StrictParser):
     def error(self, message: str):  # one line, exit code 2, no usage dump
         raise _UsageError(f"{self.prog}: {message}")
 
