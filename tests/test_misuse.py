@@ -630,3 +630,68 @@ def test_pipeline_refuses_abbreviations_and_repeated_options(
     assert len(err.splitlines()) == 1, err
     for word in words:
         assert word in err, err
+
+
+# --- A file names other files relative to itself, not to the current folder ---------------
+
+
+@pytest.fixture
+def files_beside(tmp_path, monkeypatch):
+    """A folder with a wind file (and a copy), a settings file and a sweep file naming them
+    by their names alone, and the current folder elsewhere."""
+    from pathlib import Path
+
+    folder = tmp_path / "inputs"
+    folder.mkdir()
+    wind = Path(__file__).parent.parent / "examples" / "wind.csv"
+    for name in ("wind.csv", "copy.csv"):
+        (folder / name).write_bytes(wind.read_bytes())
+    record = {"model": "file", "path": "wind.csv"}
+    (folder / "run.json").write_text(json.dumps({"wind": record, "horizon": 2000.0}))
+    (folder / "sweep.toml").write_text(
+        'turbine = "nrel5mw"\n'
+        "[grid]\n"
+        'wind.path = ["wind.csv", "copy.csv"]\n'
+        "[settings]\n"
+        "horizon = 2000.0\n"
+        'wind = {model = "file", path = "wind.csv"}\n'
+    )
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    return folder
+
+
+def test_settings_file_names_its_wind_file_relative_to_itself(files_beside, capsys):
+    from turbine_sym import ESCSettings
+    from turbine_sym.simulation.cache import run_key
+
+    argv = ["simulate", "--settings", str(files_beside / "run.json"), "--method", "fast"]
+    assert main([*argv, "--json"]) == 0, capsys.readouterr().err
+    settings = ESCSettings.from_file(files_beside / "run.json")
+    assert settings.wind.as_dict()["path"] == str(files_beside / "wind.csv")
+    os.chdir(files_beside)  # the same file named from its own folder: the same run
+    assert ESCSettings.from_file("run.json") == settings
+    assert run_key(_nrel5mw(), ESCSettings.from_file("run.json"), 1.0) == run_key(
+        _nrel5mw(), settings, 1.0
+    )
+
+
+def _nrel5mw():
+    from turbine_sym import build_model, load_turbine
+
+    return build_model(load_turbine("nrel5mw"))
+
+
+def test_sweep_file_names_its_wind_file_relative_to_itself(files_beside, tmp_path, capsys):
+    from turbine_sym.sweeps import read_sweep_config
+
+    config = read_sweep_config(files_beside / "sweep.toml")
+    assert config.settings["wind"]["path"] == str(files_beside / "wind.csv")
+    assert list(dict(config.grid)["wind.path"]) == [
+        str(files_beside / "wind.csv"),
+        str(files_beside / "copy.csv"),
+    ]
+    argv = ["sweep", str(files_beside / "sweep.toml"), "--out", str(tmp_path / "store")]
+    assert main([*argv, "--workers", "1", "--no-progress", "--json"]) == 0, capsys.readouterr()
+    assert json.loads(capsys.readouterr().out)["statuses"] == {"ok": 2}

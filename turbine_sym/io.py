@@ -25,6 +25,7 @@ __all__ = [
     "atomic_write",
     "atomic_write_json",
     "atomic_write_text",
+    "beside",
     "check_writable",
     "decode_text",
     "read_regular_file",
@@ -343,6 +344,29 @@ def unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
             raise DuplicateKeyError(key)
         result[key] = value
     return result
+
+
+def beside(source: str | Path, name: str) -> Path:
+    """A path named inside the file ``source``, resolved against that file's folder.
+
+    Every input file that names another file (a turbine file its Cp table, a settings or
+    sweep file a turbine or a wind file) means it relative to itself, not to the folder the
+    program runs in.
+
+    Parameters
+    ----------
+    source : str or Path
+        The file the name was read from.
+    name : str
+        The path as written there; an absolute one is kept as it is.
+
+    Returns
+    -------
+    Path
+        The absolute path (so that a run's key, which holds it, does not depend on the
+        current folder).
+    """
+    return Path(source).absolute().parent / name
 
 
 def read_text_file(path: str | Path, max_bytes: int, error: type[InputFileError]) -> str:

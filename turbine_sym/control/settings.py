@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 from ..errors import ParameterError, ParameterTypeError, SettingsError, SettingsFileError
-from ..io import DuplicateKeyError, read_text_file, unique_keys
+from ..io import DuplicateKeyError, beside, read_text_file, unique_keys
 from ..plant.degradation import DegradationSchedule
 from ..plant.wind import Wind
 from ..validation import bounded, check_keys, finite, long_integer
@@ -315,6 +315,38 @@ class ESCSettings:
         return cls(**mapping)  # type: ignore[arg-type]
 
     @staticmethod
+    def paths_beside(source: str | Path, mapping: Mapping[str, object]) -> dict[str, object]:
+        """A file's settings with the files they name resolved against its folder.
+
+        The files a settings mapping names are the ``path`` of its records (the wind model
+        ``"file"``: ``{"model": "file", "path": "wind.csv"}``); a relative one means
+        relative to the file it was read from (:func:`~turbine_sym.io.beside`), not to the
+        current folder.
+
+        Parameters
+        ----------
+        source : str or Path
+            The file ``mapping`` was read from.
+        mapping : mapping
+            Setting name -> value, not yet validated; a record's ``path`` may be a string or
+            (a sweep's grid) a list of strings. Anything else is left to the validation.
+
+        Returns
+        -------
+        dict
+            A copy of ``mapping`` with those paths absolute.
+        """
+        resolved = dict(mapping)
+        for name in ("degradation", "wind", "sensors"):
+            record = resolved.get(name)
+            path = record.get("path") if isinstance(record, Mapping) else None
+            if isinstance(path, str):
+                resolved[name] = {**record, "path": str(beside(source, path))}
+            elif isinstance(path, list) and all(isinstance(p, str) for p in path):
+                resolved[name] = {**record, "path": [str(beside(source, p)) for p in path]}
+        return resolved
+
+    @staticmethod
     def read_mapping(path: str | Path) -> dict[str, object]:
         """The JSON object of a settings file, not yet validated (so flags can be merged in).
 
@@ -326,7 +358,8 @@ class ESCSettings:
         Returns
         -------
         dict
-            The file's object, as read.
+            The file's object, as read, with the files it names relative to its folder
+            (:meth:`paths_beside`).
 
         Raises
         ------
@@ -353,7 +386,7 @@ class ESCSettings:
             raise SettingsFileError(
                 path, None, f"expected a JSON object, got {type(mapping).__name__}"
             )
-        return mapping
+        return ESCSettings.paths_beside(path, mapping)
 
     @classmethod
     def from_file(cls, path: str | Path) -> ESCSettings:

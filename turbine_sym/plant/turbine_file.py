@@ -47,7 +47,7 @@ from ..errors import (
     UnknownNameError,
     did_you_mean,
 )
-from ..io import read_toml_file, toml_line
+from ..io import beside, read_toml_file, toml_line
 from .cp_surface import CpSurface, read_rosco_cp
 from .turbine import LIMIT_BOUNDS, PARAMETER_BOUNDS, RPM, RegionLimits, Turbine
 
@@ -217,7 +217,7 @@ def read_turbine_file(path: str | Path) -> Turbine:
     if not isinstance(table_entry, dict):
         raise reader.fail("cp_table", f"expected a table, got {_describe(table_entry)}")
     reader.keys(table_entry, "cp_table", {"path", "source"}, ["path", "source"])
-    table_path = path.parent / reader.string(table_entry, "cp_table.path")
+    table_path = beside(path, reader.string(table_entry, "cp_table.path"))
     sources = {"cp_table": reader.string(table_entry, "cp_table.source")}
     try:
         table = read_rosco_cp(table_path)

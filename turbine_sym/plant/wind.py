@@ -866,7 +866,14 @@ register_wind_model(
         name="file",
         description="a recorded series t, V from a CSV file, used as given",
         parameters=(
-            WindParameter("path", "", "str", None, "the CSV file (t in s, V in m/s)"),
+            WindParameter(
+                "path",
+                "",
+                "str",
+                None,
+                "the CSV file (t in s, V in m/s); in a settings or sweep file, relative to "
+                "that file",
+            ),
             WindParameter("sha256", "", "str", None, "the file's SHA-256 (filled in when read)"),
         ),
         source="a measurement or another simulation",

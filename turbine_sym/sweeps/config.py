@@ -25,6 +25,9 @@ key); the dimension is named by the dotted key (``"wind.seed"``)::
     [settings]
     wind = {model = "turbulent"}
 
+A file the configuration names (the turbine, a wind file's ``path``) is relative to the
+configuration's folder, as in a settings file.
+
 Runs use the fast path (``method = "fast"``) unless the settings or the grid say otherwise.
 Every value is checked with :class:`~turbine_sym.ESCSettings`' own validation, alone and in
 every combination; an error names the file, the line and the key.
@@ -51,7 +54,7 @@ from ..errors import (
     SettingsFileError,
     TurbineSymError,
 )
-from ..io import read_toml_file, toml_line
+from ..io import beside, read_toml_file, toml_line
 from ..plant.turbine import Turbine
 from ..plant.turbine_file import load_turbine, turbines
 from ..simulation.simulate import check_method
@@ -334,7 +337,8 @@ def read_sweep_config(path: str | Path) -> SweepConfig:
     Parameters
     ----------
     path : str or Path
-        The TOML file (at most 1 MB); a turbine file it names is relative to its folder.
+        The TOML file (at most 1 MB); a turbine file or a wind file (``wind.path``) it
+        names is relative to its folder.
 
     Returns
     -------
@@ -349,8 +353,11 @@ def read_sweep_config(path: str | Path) -> SweepConfig:
     path = Path(path)
     text, mapping = read_toml_file(path, MAX_CONFIG_BYTES, SettingsFileError)
     turbine = mapping.get("turbine")
-    if isinstance(turbine, str) and turbine not in turbines() and not Path(turbine).is_absolute():
-        mapping["turbine"] = str(path.parent / turbine)
+    if isinstance(turbine, str) and turbine not in turbines():
+        mapping["turbine"] = str(beside(path, turbine))
+    for table in ("grid", "settings"):
+        if isinstance(mapping.get(table), Mapping):
+            mapping[table] = ESCSettings.paths_beside(path, mapping[table])
     return SweepConfig.from_mapping(mapping, source=path, text=text)
 
 
