@@ -695,3 +695,52 @@ def test_sweep_file_names_its_wind_file_relative_to_itself(files_beside, tmp_pat
     argv = ["sweep", str(files_beside / "sweep.toml"), "--out", str(tmp_path / "store")]
     assert main([*argv, "--workers", "1", "--no-progress", "--json"]) == 0, capsys.readouterr()
     assert json.loads(capsys.readouterr().out)["statuses"] == {"ok": 2}
+
+
+# --- Region 2 is flagged by every command, in the same words -----------------------------
+
+
+def _flags_and_warnings(capsys, argv: list[str]) -> tuple[dict, list[str]]:
+    assert main([*argv, "--json"]) == 0
+    captured = capsys.readouterr()
+    warnings = [line.removeprefix("warning: ") for line in captured.err.splitlines()]
+    return json.loads(captured.out), warnings
+
+
+@pytest.mark.parametrize(
+    ("V", "words"),
+    [
+        ("40", ["rpm is above the rated", "MW is above the rated 5 MW"]),  # above cut-out
+        ("3.5", ["rpm is below the minimum 6.9 rpm"]),
+    ],
+)
+def test_predict_flags_region_2_as_optimum_does(capsys, V, words):
+    data, warnings = _flags_and_warnings(capsys, ["predict", "--V", V])
+    optimum, _ = _flags_and_warnings(capsys, ["optimum", "--V", V])
+    assert warnings == data["flags"] and len(warnings) == len(words)
+    for flag, word in zip(warnings, words, strict=True):
+        assert word in flag
+    assert {f.split(" is ")[1] for f in optimum["flags"]} <= {f.split(" is ")[1] for f in warnings}
+
+
+@pytest.mark.parametrize(
+    ("V", "gain", "word"),
+    [("11", "0.5", "rpm is above the rated 12.1 rpm"), ("3.5", "1", "is below the minimum")],
+)
+def test_linearize_flags_region_2_per_gain_as_optimum_does(capsys, V, gain, word):
+    data, warnings = _flags_and_warnings(capsys, ["linearize", "--V", V, "--gains", gain])
+    (row,) = data["linearizations"]
+    assert len(row["flags"]) == 1 and word in row["flags"][0]
+    assert warnings == [f"K = {float(gain):.4f} K*: {row['flags'][0]}"]
+    if gain == "1":  # at K* itself, the very sentence optimum prints
+        assert row["flags"] == _flags_and_warnings(capsys, ["optimum", "--V", V])[0]["flags"]
+
+
+def test_linearizations_carry_their_region_2_flags(model, K_star):
+    from turbine_sym import OperatingPoint
+    from turbine_sym.linear.linearization import linearize
+
+    (above,) = linearize(model, 0.5 * K_star, OperatingPoint(V=11.0))
+    assert above.flags and "above the rated" in above.flags[0]
+    assert above.output("P_g").flags == above.flags
+    assert linearize(model, K_star, OperatingPoint(V=8.0))[0].flags == ()

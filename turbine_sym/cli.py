@@ -514,8 +514,10 @@ def _linearize_command(args: argparse.Namespace) -> int:
                 "B": lin.B.tolist(),
                 "poles": [[p.real, p.imag] for p in np.linalg.eigvals(lin.A)],
                 "outputs": outputs,
+                "flags": list(lin.flags),
             }
         )
+    _warn([f"K = {row['K_over_Kstar']:.4f} K*: {flag}" for row in rows for flag in row["flags"]])
     if args.json:
         print(
             json.dumps(

@@ -25,7 +25,7 @@ from scipy.optimize import brentq
 from ..control.settings import ESCSettings
 from ..errors import NoSteadyStateError
 from ..plant.model import TurbineModel
-from ..plant.steady_state import largest_steady_gain
+from ..plant.steady_state import largest_steady_gain, region2_flags
 from ..validation import positive
 from .design import resolve_settings
 from .linearization import (
@@ -193,6 +193,9 @@ class ConvergencePrediction:
     origin : dict
         Where the amplitude and kappa came from (see
         :func:`~turbine_sym.linear.design.resolve_settings`).
+    region_flags : tuple of str
+        Why steady states the averaged gain passes through lie outside region 2
+        (:func:`~turbine_sym.plant.steady_state.region2_flags`); empty: none does.
     """
 
     settings: ESCSettings
@@ -205,20 +208,22 @@ class ConvergencePrediction:
     t: np.ndarray
     K_tilde_over_Kstar: np.ndarray
     origin: dict
+    region_flags: tuple[str, ...] = ()
 
     @property
     def flags(self) -> list[str]:
-        """Where these settings leave the averaging's assumptions (empty: none).
+        """Where these settings leave the averaging's assumptions or region 2 (empty: none).
 
         The averaged loop holds for a dither small against K* (it is first order in Ad;
         :data:`AVERAGING_MAX_AMPLITUDE`), many dither periods in the run
         (:data:`AVERAGING_MIN_PERIODS`) and an integrator slower than the dither
         (:data:`AVERAGING_MIN_TIME_CONSTANT_PERIODS`). A flagged prediction may be far off.
+        The model itself holds in region 2 (:attr:`region_flags`).
 
         Returns
         -------
         list of str
-            One sentence per assumption that fails.
+            One sentence per assumption that fails, then the region-2 flags.
         """
         s = self.settings
         period = 2 * math.pi / s.omega_d
@@ -247,7 +252,7 @@ class ConvergencePrediction:
                 f"the time constant {tau:.4g} s is under {AVERAGING_MIN_TIME_CONSTANT_PERIODS} "
                 f"dither periods ({period:.4g} s): the integrator is not slower than the dither"
             )
-        return flags
+        return flags + list(self.region_flags)
 
     @property
     def time_constant(self) -> float:
@@ -391,7 +396,20 @@ def predict_convergence(
         t=t,
         K_tilde_over_Kstar=trajectory,
         origin=origin,
+        region_flags=_region_flags(model, settings, K_star, trajectory),
     )
+
+
+def _region_flags(
+    model: TurbineModel, settings: ESCSettings, K_star: float, trajectory: np.ndarray
+) -> tuple[str, ...]:
+    """Region-2 flags of the steady states the averaged gain passes through: its lowest and
+    highest gains (the steady rotor speed falls as the gain grows) and K* if it passes there
+    (the steady power peaks at K*)."""
+    low, high = float(np.min(trajectory)), float(np.max(trajectory))
+    ratios = [low, high, *([1.0] if low <= 1.0 <= high else [])]
+    pitch = settings.operating_point.pitch(model.turbine)
+    return tuple(region2_flags(model, K_star * np.array(ratios), settings.V, pitch))
 
 
 def _averaged_trajectory(

@@ -11,7 +11,7 @@ of the high-pass filter and plant at the dither frequency.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import control
 import numpy as np
@@ -22,7 +22,7 @@ from ..control.operating_point import OperatingPoint
 from ..control.settings import ESCSettings
 from ..errors import ParameterError, UnknownNameError
 from ..plant.model import TurbineModel
-from ..plant.steady_state import steady_rotor_speed
+from ..plant.steady_state import region2_flags, steady_rotor_speed
 from ..validation import finite_array
 
 __all__ = [
@@ -67,6 +67,9 @@ class Linearization:
         The steady state (state units).
     y_bar : numpy.ndarray, shape (p,)
         The outputs at the steady state (W, or the log of W).
+    flags : tuple of str
+        Why the steady state lies outside region 2
+        (:func:`~turbine_sym.plant.steady_state.region2_flags`); empty inside it.
     """
 
     K: float
@@ -80,6 +83,7 @@ class Linearization:
     outputs: tuple[str, ...]
     x_bar: np.ndarray
     y_bar: np.ndarray
+    flags: tuple[str, ...] = ()
 
     @property
     def V(self) -> float:
@@ -157,18 +161,12 @@ class Linearization:
         if name not in self.outputs:
             raise UnknownNameError("output", name, self.outputs)
         row = self.outputs.index(name)
-        return Linearization(
-            self.K,
-            self.operating_point,
-            self.omega_bar,
-            self.A,
-            self.B,
-            self.C[row : row + 1],
-            self.D[row : row + 1],
-            self.states,
-            (name,),
-            self.x_bar,
-            self.y_bar[row : row + 1],
+        return replace(
+            self,
+            C=self.C[row : row + 1],
+            D=self.D[row : row + 1],
+            outputs=(name,),
+            y_bar=self.y_bar[row : row + 1],
         )
 
     def frequency_response(self, omega: np.ndarray) -> np.ndarray:
@@ -316,13 +314,13 @@ def linearize(
     Returns
     -------
     list of Linearization
-        One per gain.
+        One per gain, with the region-2 flags of its steady state.
     """
     op = OperatingPoint() if op is None else op
     gains = _gains(K)
-    omega_bar = np.atleast_1d(steady_rotor_speed(model, gains, op.V, op.pitch(model.turbine)))
+    pitch = op.pitch(model.turbine)
+    omega_bar = np.atleast_1d(steady_rotor_speed(model, gains, op.V, pitch))
     if objective is None:
-        pitch = op.pitch(model.turbine)
         A, B, C, D = model.plant_jacobians.map(gains.size)(omega_bar, gains, op.V, pitch)
         m = gains.size
         A, B = np.asarray(A).reshape(m, 1, 1), np.asarray(B).reshape(m, 1, 1)
@@ -342,9 +340,23 @@ def linearize(
         outputs = (f"log_{objective}" if log_power else objective,)
         x_bar = x.T
         y_bar = np.asarray(system.output.map(gains.size)(x, gains, q)).reshape(-1, 1)
+    flags = [
+        region2_flags(model, k, op.V, pitch, omega=w) for k, w in zip(gains, omega_bar, strict=True)
+    ]
     return [
         Linearization(
-            float(k), op, float(w), A[i], B[i], C[i], D[i], states, outputs, x_bar[i], y_bar[i]
+            float(k),
+            op,
+            float(w),
+            A[i],
+            B[i],
+            C[i],
+            D[i],
+            states,
+            outputs,
+            x_bar[i],
+            y_bar[i],
+            tuple(flags[i]),
         )
         for i, (k, w) in enumerate(zip(gains, omega_bar, strict=True))
     ]

@@ -9,7 +9,7 @@ from ..validation import finite_array, positive
 from .equations import CASADI, steady_gain
 from .model import TurbineModel, rotor_constants
 
-__all__ = ["gain_of_tsr", "largest_steady_gain", "steady_rotor_speed"]
+__all__ = ["gain_of_tsr", "largest_steady_gain", "region2_flags", "steady_rotor_speed"]
 
 _BRACKET_POINTS = 2001
 
@@ -167,6 +167,52 @@ def steady_rotor_speed(
             f"steady state inside the table's TSR range [{low:g}, {high:g}]"
         )
     return omega.reshape(shape) if shape else float(omega[0])
+
+
+def region2_flags(
+    model: TurbineModel,
+    K: float | np.ndarray,
+    V: float,
+    pitch: float | None = None,
+    *,
+    omega: float | np.ndarray | None = None,
+) -> list[str]:
+    """Why the steady states of the gains ``K`` lie outside region 2 (the turbine's limits).
+
+    :meth:`~turbine_sym.plant.turbine.RegionLimits.flags` of their steady rotor speeds and
+    generator powers: the same sentences as ``optimum`` and a run's ``flags``.
+
+    Parameters
+    ----------
+    model : TurbineModel
+        The symbolic model.
+    K : float or array_like
+        Torque gain(s) (N m s^2), > 0.
+    V : float
+        Wind speed (m/s), > 0.
+    pitch : float, optional
+        Pitch angle (rad); the turbine's fine pitch by default.
+    omega : float or array_like, optional
+        The steady rotor speeds of ``K`` if already known (rad/s).
+
+    Returns
+    -------
+    list of str
+        One sentence per limit exceeded (by the fastest, the slowest or the most powerful
+        of the states); empty inside region 2 or when the turbine's limits are not known.
+
+    Raises
+    ------
+    NoSteadyStateError
+        If a gain has no steady state (as :func:`steady_rotor_speed`).
+    """
+    gains = np.atleast_1d(finite_array("K", K)).ravel()
+    pitch = model.turbine.fine_pitch if pitch is None else float(pitch)
+    if omega is None:
+        omega = steady_rotor_speed(model, gains, V, pitch)
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    power = model.power_outputs.map(gains.size)(omega, gains, V, pitch)[1]
+    return model.turbine.limits.flags(omega, np.asarray(power))
 
 
 def _speeds(winds: np.ndarray) -> str:

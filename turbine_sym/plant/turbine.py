@@ -90,36 +90,44 @@ class RegionLimits:
             if value is not None:
                 object.__setattr__(self, name, bounded(name, value, low, high, unit))
 
-    def flags(self, omega: float, power: float) -> list[str]:
-        """Why a steady state lies outside region 2.
+    def flags(self, omega: float | np.ndarray, power: float | np.ndarray) -> list[str]:
+        """Why a steady state, or any of several states, lies outside region 2.
+
+        Every command and result flags region 2 with these sentences: ``optimum`` at K*,
+        ``linearize`` at each gain, ``predict`` over the gains the averaged loop passes
+        through, ``simulate`` over the run.
 
         Parameters
         ----------
-        omega : float
-            Steady rotor speed (rad/s).
-        power : float
-            Steady power (W).
+        omega : float or array_like
+            Rotor speed(s) (rad/s): the highest is checked against the rated speed, the
+            lowest against the minimum.
+        power : float or array_like
+            Power(s) (W): the highest is checked against the rated power.
 
         Returns
         -------
         list of str
             One sentence per limit exceeded (rotor speed above rated or below the minimum,
-            power above rated); empty when the state lies inside, or no limit is known.
+            power above rated), naming the extreme value; empty when the states lie inside,
+            or no limit is known.
         """
+        fastest, slowest = float(np.max(omega)), float(np.min(omega))
+        peak = float(np.max(power))
         found = []
-        if self.rated_rotor_speed is not None and omega > self.rated_rotor_speed:
+        if self.rated_rotor_speed is not None and fastest > self.rated_rotor_speed:
             found.append(
-                f"rotor speed {omega / RPM:.3g} rpm is above the rated "
+                f"rotor speed {fastest / RPM:.3g} rpm is above the rated "
                 f"{self.rated_rotor_speed / RPM:.3g} rpm (above region 2)"
             )
-        if self.min_rotor_speed is not None and omega < self.min_rotor_speed:
+        if self.min_rotor_speed is not None and slowest < self.min_rotor_speed:
             found.append(
-                f"rotor speed {omega / RPM:.3g} rpm is below the minimum "
+                f"rotor speed {slowest / RPM:.3g} rpm is below the minimum "
                 f"{self.min_rotor_speed / RPM:.3g} rpm (below region 2)"
             )
-        if self.rated_power is not None and power > self.rated_power:
+        if self.rated_power is not None and peak > self.rated_power:
             found.append(
-                f"power {power / 1e6:.3g} MW is above the rated {self.rated_power / 1e6:.3g} MW"
+                f"power {peak / 1e6:.3g} MW is above the rated {self.rated_power / 1e6:.3g} MW"
             )
         return found
 

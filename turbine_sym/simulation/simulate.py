@@ -296,14 +296,6 @@ def initial_state(
     return x0
 
 
-def _validity_flags(model: TurbineModel, omega: np.ndarray, power: np.ndarray) -> tuple[str, ...]:
-    """Region-2 warnings for the highest and lowest rotor speed and power of the run."""
-    limits = model.turbine.limits
-    found = limits.flags(float(omega.max()), float(power.max()))
-    found += [f for f in limits.flags(float(omega.min()), float(power.min())) if f not in found]
-    return tuple(found)
-
-
 def simulate_esc(
     model: TurbineModel,
     settings: ESCSettings | None = None,
@@ -407,5 +399,5 @@ def _simulate(
         message=message,
         integrator=outcome.record,
         settings_origin=origin,
-        flags=_validity_flags(model, states[0], p_g),
+        flags=tuple(model.turbine.limits.flags(states[0], p_g)),
     )
