@@ -744,3 +744,26 @@ def test_linearizations_carry_their_region_2_flags(model, K_star):
     assert above.flags and "above the rated" in above.flags[0]
     assert above.output("P_g").flags == above.flags
     assert linearize(model, K_star, OperatingPoint(V=8.0))[0].flags == ()
+
+
+# --- A message names what kind of line arrived, never what a foreign file holds -----------
+
+SECRET = "root:x:0:0:hunter2:/root:/bin/bash"
+
+
+@pytest.mark.parametrize("opening", ["", "#!/bin/sh\n", "t, V\n"])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["cp-info", "{file}", "--radius", "63"],
+        ["optimum", "--cp-file", "{file}", "--radius", "63", "--rotor-inertia", "3.5e7"],
+        ["simulate", "--wind", "file,path={file}"],
+    ],
+    ids=["cp-info", "optimum", "wind"],
+)
+def test_errors_on_a_foreign_file_never_quote_it(tmp_path, capsys, opening, argv):
+    foreign = tmp_path / "passwd"
+    foreign.write_text(opening + SECRET + "\n" + SECRET + "\n")
+    argv = [a.replace("{file}", str(foreign)) for a in argv]
+    err = _one_line_error(capsys, argv, "expected", " characters")
+    assert "hunter2" not in err and "/bin/bash" not in err

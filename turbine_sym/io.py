@@ -28,6 +28,7 @@ __all__ = [
     "beside",
     "check_writable",
     "decode_text",
+    "described_line",
     "read_regular_file",
     "read_text_file",
     "read_toml_file",
@@ -344,6 +345,24 @@ def unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
             raise DuplicateKeyError(key)
         result[key] = value
     return result
+
+
+def described_line(line: str) -> str:
+    """A line of an input file, for a message, when the file is not known to be what it
+    should be: by its length, never its content (the path may name any file, a key or a
+    password file; a message must not show it).
+
+    Parameters
+    ----------
+    line : str
+        The line, as read.
+
+    Returns
+    -------
+    str
+        ``"a line of N characters"``.
+    """
+    return f"a line of {len(line)} characters"
 
 
 def beside(source: str | Path, name: str) -> Path:

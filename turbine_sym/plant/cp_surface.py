@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import CpFileError, ParameterError
-from ..io import atomic_write_text, decode_text, read_regular_file
+from ..io import atomic_write_text, decode_text, described_line, read_regular_file
 
 __all__ = [
     "BETZ_LIMIT",
@@ -268,9 +268,13 @@ def read_rosco_cp(path: str | Path) -> CpTable:
             if section in _TABLE_SECTIONS:
                 tables[section] = []
             continue
-        if current is None:
+        if current is None:  # not a Cp table (yet): say what arrived, never quote it
             raise CpFileError(
-                path, number, f"expected a '# ...' section header first, got data {line[:40]!r}"
+                path,
+                number,
+                "expected a '# ...' section header first (a ROSCO Cp_Ct_Cq table opens with "
+                f"'# Pitch angle vector, N entries ...'), got {described_line(line)} that is "
+                "not one",
             )
         if current in _AXIS_SECTIONS:
             if current in axes:

@@ -76,7 +76,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputFileError, ParameterError, ParameterTypeError, UnknownNameError
-from ..io import decode_text, read_regular_file
+from ..io import decode_text, described_line, read_regular_file
 from ..validation import bounded, lookup
 
 __all__ = [
@@ -693,18 +693,20 @@ def read_wind_file(path: str | Path) -> tuple[np.ndarray, np.ndarray, str]:
         cells = [c.strip() for c in stripped.split(",")]
         if not rows and [c.lower() for c in cells] == ["t", "v"]:
             continue
+        # Quoted once a row has shown the file to be a wind series; before, it may be any file.
+        shown = repr(line) if rows else described_line(line)
         if len(cells) != 2:
             raise WindFileError(
-                path, number, f"expected two comma-separated numbers t, V; got {line!r}"
+                path, number, f"expected two comma-separated numbers t, V; got {shown}"
             )
         try:
             t, speed = (float(c) for c in cells)
         except ValueError:
             raise WindFileError(
-                path, number, f"expected numbers t (s), V (m/s); got {line!r}"
+                path, number, f"expected numbers t (s), V (m/s); got {shown}"
             ) from None
         if not (math.isfinite(t) and math.isfinite(speed)):
-            raise WindFileError(path, number, f"expected finite numbers, got {line!r}")
+            raise WindFileError(path, number, f"expected finite numbers, got {shown}")
         if not SPEED_RANGE[0] < speed <= SPEED_RANGE[1]:
             raise WindFileError(path, number, f"expected V in (0, 100] m/s, got {speed:g}")
         if rows and t < rows[-1][0]:
