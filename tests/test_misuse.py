@@ -767,3 +767,8 @@ def test_errors_on_a_foreign_file_never_quote_it(tmp_path, capsys, opening, argv
     argv = [a.replace("{file}", str(foreign)) for a in argv]
     err = _one_line_error(capsys, argv, "expected", " characters")
     assert "hunter2" not in err and "/bin/bash" not in err
+
+
+@pytest.mark.parametrize("command", ["optimum", "linearize", "predict"])
+def test_an_ill_defined_maximum_names_the_wind_speed(capsys, command):
+    _one_line_error(capsys, [command, "--V", "1e-9"], "disagree at V = 1e-09 m/s", "not well")

@@ -376,10 +376,10 @@ def find_optimum(model: TurbineModel, op: OperatingPoint | None = None) -> Optim
         raise NoOptimumError(
             source,
             None,
-            f"the two routes to K* disagree: {k_star:.6g} from the Cp maximum, "
-            f"{k_star_nlp:.6g} from the steady-state power NLP (relative difference "
-            f"{difference:.2g}, expected at most {ROUTES_TOLERANCE:g}): the maximum is not "
-            "well defined",
+            f"the two routes to K* disagree at V = {V:g} m/s: {k_star:.6g} from the Cp "
+            f"maximum, {k_star_nlp:.6g} from the steady-state power NLP at V (relative "
+            f"difference {difference:.2g}, expected at most {ROUTES_TOLERANCE:g}): the maximum "
+            "is not well defined there (K* itself does not depend on V; check V and its unit)",
         )
 
     tsr_2d, pitch_2d, cp_2d, note = _optimum_2d(surface, grid)
