@@ -80,6 +80,17 @@ def test_break_even_interpolates_sign_changes():
         break_even([0.0, 1.0], [1.0])
 
 
+def test_break_even_is_exact_on_a_quadratic_advantage():
+    # Sampled on a 0.025 grid: the chord put the roots at 0.8110 and 0.9691.
+    levels = np.linspace(0.8, 1.0, 9)
+    advantage = -5.0 * (levels - 0.81) * (levels - 0.9698)
+    assert break_even(levels, advantage) == pytest.approx([0.81, 0.9698], abs=1e-6)
+    assert break_even(levels[::-1], advantage[::-1]) == pytest.approx([0.9698, 0.81], abs=1e-6)
+    # A neighbour without a value (no equilibrium) leaves the one on the other side.
+    advantage[-1] = np.nan
+    assert break_even(levels, advantage) == pytest.approx([0.81, 0.9698], abs=1e-6)
+
+
 def test_steady_path_matches_a_simulated_fixed_gain(model, K_star):
     # The fixed gain through a step of Cp at 300 s: simulated (t_on = horizon) and from steady
     # states plus the kinetic energy the rotor releases. They differ by the second-order P_r

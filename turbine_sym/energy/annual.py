@@ -18,6 +18,7 @@ as frozen and every strategy alike.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -205,20 +206,30 @@ def wind_averaged_equilibrium(
 
 
 def break_even(levels: np.ndarray, advantage: np.ndarray) -> list[float]:
-    """The levels where ``advantage`` changes sign, interpolated linearly between grid points.
+    """The levels where ``advantage`` changes sign, each the root of a local quadratic.
+
+    Between two neighbouring levels of opposite sign, the root is that of the quadratic
+    through them and the next grid point nearest the root, on either side (the three grid
+    points nearest it; the chord through the two where there is no third). The advantage
+    is a smooth curve of the level (a difference of annual yields): the chord's error is of
+    order ``h^2`` times its curvature (a few 1e-4 in level on a 0.025 grid), the
+    quadratic's of order ``h^3`` times its third derivative, and a quadratic advantage
+    gives its roots exactly. It is local, unlike a spline through every level, so a level
+    without a value (NaN: no equilibrium) only removes the verdict next to it.
 
     Parameters
     ----------
     levels : array_like
         Degradation levels, monotonic.
     advantage : array_like
-        What a strategy wins over another at each level (any unit).
+        What a strategy wins over another at each level (any unit); NaN where unknown.
 
     Returns
     -------
     list of float
         The break-even levels, in the order of ``levels`` (empty if the sign never
-        changes; a zero exactly at a grid point is not a change).
+        changes; a zero exactly at a grid point is not a change, nor is a change across a
+        NaN).
 
     Raises
     ------
@@ -231,5 +242,28 @@ def break_even(levels: np.ndarray, advantage: np.ndarray) -> list[float]:
     found = []
     for i in np.flatnonzero(np.sign(advantage[:-1]) * np.sign(advantage[1:]) < 0):
         a0, a1 = advantage[i], advantage[i + 1]
-        found.append(float(levels[i] - a0 * (levels[i + 1] - levels[i]) / (a1 - a0)))
+        chord = levels[i] - a0 * (levels[i + 1] - levels[i]) / (a1 - a0)
+        known = [j for j in (i - 1, i + 2) if 0 <= j < levels.size and np.isfinite(advantage[j])]
+        nearest = min(known, key=lambda j: abs(levels[j] - chord), default=None)
+        found.append(_quadratic_root(levels, advantage, i, nearest))
     return found
+
+
+def _quadratic_root(levels: np.ndarray, advantage: np.ndarray, i: int, third: int | None) -> float:
+    """The root between ``levels[i]`` and ``levels[i + 1]`` (where ``advantage`` changes
+    sign) of the quadratic through those two points and the point ``third`` (None: the
+    chord's root). In Newton's form over the interval, ``a0 + d x + c x (x - 1)`` with
+    ``x`` from 0 to 1, so that points on a line give the chord's root exactly."""
+    start, width = levels[i], levels[i + 1] - levels[i]
+    a0 = advantage[i]
+    slope = advantage[i + 1] - a0
+    curvature = 0.0
+    if third is not None:
+        x2 = (levels[third] - start) / width
+        curvature = ((advantage[third] - advantage[i + 1]) / (x2 - 1.0) - slope) / x2
+    if curvature == 0.0:
+        return float(start - a0 / slope * width)
+    b = slope - curvature  # c x^2 + b x + a0 = 0, one root in (0, 1): the ends differ in sign
+    q = -0.5 * (b + math.copysign(math.sqrt(b * b - 4.0 * curvature * a0), b))
+    x = min((q / curvature, a0 / q), key=lambda r: abs(r - 0.5))
+    return float(start + x * width)
