@@ -49,7 +49,8 @@ def _one_line_error(capsys, argv: list[str], *words: str) -> str:
     ],
 )
 def test_absurd_settings_refused_with_the_valid_range(capsys, flag, value, field):
-    err = _one_line_error(capsys, ["simulate", "--horizon", "1500", flag, value], field)
+    horizon = [] if flag == "--horizon" else ["--horizon", "1500"]  # each option once
+    err = _one_line_error(capsys, ["simulate", *horizon, flag, value], field)
     assert "expected a value in" in err or "expected a step" in err
 
 
