@@ -49,7 +49,11 @@ nitpicky = True
 #: so the build needs no network), the type variable of ``turbine_sym.validation.lookup``, and
 #: the pieces Sphinx splits a nested ``Callable[[...], tuple[...]]`` annotation into.
 nitpick_ignore_regex = [
-    (r"py:.*", r"~?(numpy|casadi|sympy|control|matplotlib|xarray|collections|pathlib|logging)\b.*"),
+    (
+        r"py:.*",
+        r"~?(numpy|casadi|sympy|control|matplotlib|xarray|argparse|collections|pathlib|logging)"
+        r"\b.*",
+    ),
     (r"py:class", r"turbine_sym\.validation\.T"),
     (r"py:class", r"tuple\[.*"),
 ]

@@ -218,7 +218,7 @@ class ConvergencePrediction:
         :data:`AVERAGING_MAX_AMPLITUDE`), many dither periods in the run
         (:data:`AVERAGING_MIN_PERIODS`) and an integrator slower than the dither
         (:data:`AVERAGING_MIN_TIME_CONSTANT_PERIODS`). A flagged prediction may be far off.
-        The model itself holds in region 2 (:attr:`region_flags`).
+        The model itself holds in region 2 (``region_flags``).
 
         Returns
         -------
