@@ -50,7 +50,11 @@ nitpicky = True
 #: ``turbine_sym.native.serialised``, and the pieces Sphinx splits a nested
 #: ``Callable[[...], tuple[...]]`` annotation into.
 nitpick_ignore_regex = [
-    (r"py:.*", r"~?(numpy|casadi|sympy|control|matplotlib|xarray|collections|pathlib|logging)\b.*"),
+    (
+        r"py:.*",
+        r"~?(numpy|casadi|sympy|control|matplotlib|xarray|argparse|collections|pathlib|logging)"
+        r"\b.*",
+    ),
     (r"py:class", r"turbine_sym\.registry\.T"),
     (r"py:class", r"(turbine_sym\.native\.)?_[PR]"),
     (r"py:class", r"tuple\[.*"),

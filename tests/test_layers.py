@@ -24,6 +24,7 @@ LAYERS = {
             "solver_output",
             "native",
             "code_digest",
+            "arguments",
         ),
         0,
     ),

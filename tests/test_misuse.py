@@ -49,7 +49,8 @@ def _one_line_error(capsys, argv: list[str], *words: str) -> str:
     ],
 )
 def test_absurd_settings_refused_with_the_valid_range(capsys, flag, value, field):
-    err = _one_line_error(capsys, ["simulate", "--horizon", "1500", flag, value], field)
+    horizon = [] if flag == "--horizon" else ["--horizon", "1500"]  # each option once
+    err = _one_line_error(capsys, ["simulate", *horizon, flag, value], field)
     assert "expected a value in" in err or "expected a step" in err
 
 
@@ -566,3 +567,209 @@ def test_atomic_writes_get_ordinary_permissions(tmp_path):
     finally:
         os.umask(previous)
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+# --- The command lines take options as spelt, each once ----------------------------------
+
+
+def _pipeline_exit(argv: list[str]) -> int:
+    """The pipeline's exit code; argparse's errors end it with SystemExit."""
+    try:
+        return _pipeline(argv)
+    except SystemExit as stop:
+        return stop.code
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["simulate", "--T", "3000"], ["unrecognized arguments: --T 3000"]),
+        (["simulate", "--psi", "0"], ["unrecognized arguments: --psi 0"]),
+        (["simulate", "--amp", "0.1"], ["unrecognized arguments: --amp 0.1"]),
+        (["predict", "--k", "1"], ["unrecognized arguments: --k 1"]),
+        (["simulate", "--sa", "run.npz"], ["unrecognized arguments: --sa run.npz"]),
+        (["optimum", "--tur", "bar10"], ["unrecognized arguments: --tur bar10"]),
+        (
+            ["optimum", "--degraded", "cp_scale", "c=0.9", "--degraded", "cp_scale", "c=0.5"],
+            ["--degraded given twice", "--degraded cp_scale c=0.9", "--degraded cp_scale c=0.5"],
+        ),
+        (["optimum", "--V", "8", "--V=9"], ["--V given twice", "--V 8", "--V 9"]),
+        (
+            ["linearize", "--gains", "0.98", "1.02", "--gains", "1"],
+            ["--gains given twice (--gains 0.98 1.02, then --gains 1)"],
+        ),
+        (["simulate", "--json", "--json"], ["--json given twice"]),
+        (["sweep", "x.toml", "--out", "a", "--out=b"], ["--out given twice", "--out a", "--out b"]),
+    ],
+)
+def test_cli_refuses_abbreviations_and_repeated_options(capsys, monkeypatch, argv, words):
+    import turbine_sym.cli
+    import turbine_sym.sweeps
+
+    monkeypatch.setattr(turbine_sym.cli, "build_model", _fail_if_called)
+    monkeypatch.setattr(turbine_sym.sweeps, "sweep", _fail_if_called)
+    _one_line_error(capsys, argv, *words)
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["--tur", "bar10"], ["unrecognized arguments: --tur bar10"]),
+        (["--ful"], ["unrecognized arguments: --ful"]),
+        (["--V", "8", "--V=9"], ["--V given twice", "--V 8", "--V 9"]),
+        (["--only", "linearization", "--only", "report"], ["--only given twice"]),
+    ],
+)
+def test_pipeline_refuses_abbreviations_and_repeated_options(
+    tmp_path, capsys, monkeypatch, argv, words
+):
+    import analysis.__main__
+
+    monkeypatch.setattr(analysis.__main__, "Context", _fail_if_called)
+    assert _pipeline_exit(["--out", str(tmp_path), *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    for word in words:
+        assert word in err, err
+
+
+# --- A file names other files relative to itself, not to the current folder ---------------
+
+
+@pytest.fixture
+def files_beside(tmp_path, monkeypatch):
+    """A folder with a wind file (and a copy), a settings file and a sweep file naming them
+    by their names alone, and the current folder elsewhere."""
+    from pathlib import Path
+
+    folder = tmp_path / "inputs"
+    folder.mkdir()
+    wind = Path(__file__).parent.parent / "examples" / "wind.csv"
+    for name in ("wind.csv", "copy.csv"):
+        (folder / name).write_bytes(wind.read_bytes())
+    record = {"model": "file", "path": "wind.csv"}
+    (folder / "run.json").write_text(json.dumps({"wind": record, "horizon": 2000.0}))
+    (folder / "sweep.toml").write_text(
+        'turbine = "nrel5mw"\n'
+        "[grid]\n"
+        'wind.path = ["wind.csv", "copy.csv"]\n'
+        "[settings]\n"
+        "horizon = 2000.0\n"
+        'wind = {model = "file", path = "wind.csv"}\n'
+    )
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    return folder
+
+
+def test_settings_file_names_its_wind_file_relative_to_itself(files_beside, capsys):
+    from turbine_sym import ESCSettings
+    from turbine_sym.simulation.cache import run_key
+
+    argv = ["simulate", "--settings", str(files_beside / "run.json"), "--method", "fast"]
+    assert main([*argv, "--json"]) == 0, capsys.readouterr().err
+    settings = ESCSettings.from_file(files_beside / "run.json")
+    assert settings.wind.as_dict()["path"] == str(files_beside / "wind.csv")
+    os.chdir(files_beside)  # the same file named from its own folder: the same run
+    assert ESCSettings.from_file("run.json") == settings
+    assert run_key(_nrel5mw(), ESCSettings.from_file("run.json"), 1.0) == run_key(
+        _nrel5mw(), settings, 1.0
+    )
+
+
+def _nrel5mw():
+    from turbine_sym import build_model, load_turbine
+
+    return build_model(load_turbine("nrel5mw"))
+
+
+def test_sweep_file_names_its_wind_file_relative_to_itself(files_beside, tmp_path, capsys):
+    from turbine_sym.sweeps import read_sweep_config
+
+    config = read_sweep_config(files_beside / "sweep.toml")
+    assert config.settings["wind"]["path"] == str(files_beside / "wind.csv")
+    assert list(dict(config.grid)["wind.path"]) == [
+        str(files_beside / "wind.csv"),
+        str(files_beside / "copy.csv"),
+    ]
+    argv = ["sweep", str(files_beside / "sweep.toml"), "--out", str(tmp_path / "store")]
+    assert main([*argv, "--workers", "1", "--no-progress", "--json"]) == 0, capsys.readouterr()
+    assert json.loads(capsys.readouterr().out)["statuses"] == {"ok": 2}
+
+
+# --- Region 2 is flagged by every command, in the same words -----------------------------
+
+
+def _flags_and_warnings(capsys, argv: list[str]) -> tuple[dict, list[str]]:
+    assert main([*argv, "--json"]) == 0
+    captured = capsys.readouterr()
+    warnings = [line.removeprefix("warning: ") for line in captured.err.splitlines()]
+    return json.loads(captured.out), warnings
+
+
+@pytest.mark.parametrize(
+    ("V", "words"),
+    [
+        ("40", ["rpm is above the rated", "MW is above the rated 5 MW"]),  # above cut-out
+        ("3.5", ["rpm is below the minimum 6.9 rpm"]),
+    ],
+)
+def test_predict_flags_region_2_as_optimum_does(capsys, V, words):
+    data, warnings = _flags_and_warnings(capsys, ["predict", "--V", V])
+    optimum, _ = _flags_and_warnings(capsys, ["optimum", "--V", V])
+    assert warnings == data["flags"] and len(warnings) == len(words)
+    for flag, word in zip(warnings, words, strict=True):
+        assert word in flag
+    assert {f.split(" is ")[1] for f in optimum["flags"]} <= {f.split(" is ")[1] for f in warnings}
+
+
+@pytest.mark.parametrize(
+    ("V", "gain", "word"),
+    [("11", "0.5", "rpm is above the rated 12.1 rpm"), ("3.5", "1", "is below the minimum")],
+)
+def test_linearize_flags_region_2_per_gain_as_optimum_does(capsys, V, gain, word):
+    data, warnings = _flags_and_warnings(capsys, ["linearize", "--V", V, "--gains", gain])
+    (row,) = data["linearizations"]
+    assert len(row["flags"]) == 1 and word in row["flags"][0]
+    assert warnings == [f"K = {float(gain):.4f} K*: {row['flags'][0]}"]
+    if gain == "1":  # at K* itself, the very sentence optimum prints
+        assert row["flags"] == _flags_and_warnings(capsys, ["optimum", "--V", V])[0]["flags"]
+
+
+def test_linearizations_carry_their_region_2_flags(model, K_star):
+    from turbine_sym import OperatingPoint
+    from turbine_sym.linear.linearization import linearize
+
+    (above,) = linearize(model, 0.5 * K_star, OperatingPoint(V=11.0))
+    assert above.flags and "above the rated" in above.flags[0]
+    assert above.output("P_g").flags == above.flags
+    assert linearize(model, K_star, OperatingPoint(V=8.0))[0].flags == ()
+
+
+# --- A message names what kind of line arrived, never what a foreign file holds -----------
+
+SECRET = "root:x:0:0:hunter2:/root:/bin/bash"
+
+
+@pytest.mark.parametrize("opening", ["", "#!/bin/sh\n", "t, V\n"])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["cp-info", "{file}", "--radius", "63"],
+        ["optimum", "--cp-file", "{file}", "--radius", "63", "--rotor-inertia", "3.5e7"],
+        ["simulate", "--wind", "file,path={file}"],
+    ],
+    ids=["cp-info", "optimum", "wind"],
+)
+def test_errors_on_a_foreign_file_never_quote_it(tmp_path, capsys, opening, argv):
+    foreign = tmp_path / "passwd"
+    foreign.write_text(opening + SECRET + "\n" + SECRET + "\n")
+    argv = [a.replace("{file}", str(foreign)) for a in argv]
+    err = _one_line_error(capsys, argv, "expected", " characters")
+    assert "hunter2" not in err and "/bin/bash" not in err
+
+
+@pytest.mark.parametrize("command", ["optimum", "linearize", "predict"])
+def test_an_ill_defined_maximum_names_the_wind_speed(capsys, command):
+    _one_line_error(capsys, [command, "--V", "1e-9"], "disagree at V = 1e-09 m/s", "not well")

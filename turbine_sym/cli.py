@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .arguments import StrictParser
 from .control.controller import CONTROLLERS, ControllerParameter
 from .control.objectives import OBJECTIVES
 from .control.settings import ESCSettings
@@ -66,7 +67,7 @@ class _UsageError(TurbineSymError, ValueError):
     """A command-line argument is malformed."""
 
 
-class _Parser(argparse.ArgumentParser):
+class _Parser(StrictParser):
     def error(self, message: str):  # one line, exit code 2, no usage dump
         raise _UsageError(f"{self.prog}: {message}")
 
@@ -571,8 +572,10 @@ def _linearize_command(args: argparse.Namespace) -> int:
                 "B": lin.B.tolist(),
                 "poles": [[p.real, p.imag] for p in np.linalg.eigvals(lin.A)],
                 "outputs": outputs,
+                "flags": list(lin.flags),
             }
         )
+    _warn([f"K = {row['K_over_Kstar']:.4f} K*: {flag}" for row in rows for flag in row["flags"]])
     if args.json:
         print(
             json.dumps(
