@@ -91,15 +91,18 @@ def did_you_mean(name: object, valid: Iterable[str], cutoff: float) -> str | Non
     Returns
     -------
     str or None
-        The valid name that differs from ``name`` only in case, else the closest one, or
-        None when none is at least ``cutoff`` alike.
+        The closest valid name (``difflib``'s ratio); where several are as close, or none is
+        at least ``cutoff`` alike, the one that differs from ``name`` only in case; None when
+        there is no such name either.
     """
     name, valid = str(name), list(valid)
+    ratios = {v: difflib.SequenceMatcher(None, name, v).ratio() for v in valid}
+    best = max(ratios.values(), default=0.0)
+    leaders = [v for v in valid if ratios[v] == best and best >= cutoff]
     same_letters = [v for v in valid if v.casefold() == name.casefold()]
-    if same_letters:  # only the case differs: ``PG`` is ``Pg``, not the as-close ``Pr``
+    if same_letters and len(leaders) != 1:  # ``PG``: as close to Pr as to Pg by spelling
         return same_letters[0]
-    close = difflib.get_close_matches(name, valid, n=1, cutoff=cutoff)
-    return close[0] if close else None
+    return leaders[0] if leaders else None
 
 
 class UnknownNameError(ParameterError):
