@@ -127,19 +127,28 @@ class Registry(Mapping[str, T], Generic[T]):
         del self._records[name]
         return record
 
-    def pop(self, name: str) -> T:
-        """Remove and return the record registered as ``name`` (:meth:`unregister`).
+    def pop(self, name: str, *default: T | None) -> T | None:
+        """Remove and return the record registered as ``name``, as ``dict.pop`` does.
 
         Parameters
         ----------
         name : str
-            A registered name.
+            A name.
+        *default : object
+            At most one value, returned when nothing is registered as ``name``.
 
         Returns
         -------
         object
-            The record removed.
+            The record removed, or the default.
+
+        Raises
+        ------
+        UnknownNameError
+            If nothing is registered as ``name`` and no default is given.
         """
+        if default and name not in self._records:
+            return default[0]
         return self.unregister(name)
 
     def __delitem__(self, name: str) -> None:

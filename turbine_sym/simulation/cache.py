@@ -3,7 +3,7 @@
 A run's key is the SHA-256 of everything that changes it: the turbine's fingerprint (table
 content and parameters), every requested setting (the integrator and its tolerances
 included), K*, the package version and the digest of the package's source
-(:func:`~turbine_sym.code_digest.code_digest`): a run saved by other code, a changed constant
+(:func:`~turbine_sym.code_digest`): a run saved by other code, a changed constant
 in the ESC law or an upgrade, is computed again, never reused. A saved file is reused only
 if its name carries the key and its content loads, checks (:meth:`ESCResult.load`: status,
 shapes, finite values, a checksum over arrays and metadata) and matches the turbine, K* and
