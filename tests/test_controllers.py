@@ -23,6 +23,8 @@ from turbine_sym import (
     ESCSettings,
     NoAveragedMapError,
     ParameterError,
+    SettingsError,
+    SettingsFileError,
     UnknownNameError,
     open_sweep,
     predict_convergence,
@@ -31,6 +33,7 @@ from turbine_sym import (
     sweep,
 )
 from turbine_sym.cli import main
+from turbine_sym.control.settings import setting_owner
 
 SLOW_DITHER = Controller(
     name="slow_dither",
@@ -193,3 +196,60 @@ def test_a_controller_that_drives_the_pitch_moves_the_rotor_to_that_pitch(model,
         assert abs(driven.omega[-1] / driven.omega[0] - 1) > 1e-3  # the pitch moved it
     finally:
         CONTROLLERS.unregister("held_pitch")
+
+
+def test_settings_by_owner_and_flat_controller_parameters():
+    """Each flat setting has one owner; the chosen controller's own parameters may be named
+    flat in a mapping, and a name that is both is refused as ambiguous."""
+    prhat = ESCSettings(objective="Prhat")
+    owners = {n: setting_owner(n, prhat) for n in ("V", "Td", "psi_deg", "wind", "method")}
+    assert owners == {
+        "V": "plant",
+        "Td": "objective Prhat",  # derived from the objective's expressions
+        "psi_deg": "controller esc",
+        "wind": "scenario",
+        "method": "solver",
+    }
+    assert prhat.objective_parameters == {"Td": 0.01, "Kd": 1.0}
+    assert ESCSettings(objective="Pg").objective_parameters == {}
+    assert prhat.solver.method == "cvodes" and prhat.scenario.wind is None
+    flat = ESCSettings.from_mapping({"controller": "slow_dither", "dither": 8e4})
+    assert dict(flat.controller_parameters) == {"dither": 8e4}
+    assert flat.controller_values == {"dither": 8e4, "omega_s": 0.01}
+    with pytest.raises(SettingsError, match="given both flat and in controller_parameters"):
+        ESCSettings.from_mapping(
+            {"controller": "slow_dither", "dither": 1.0, "controller_parameters": {"dither": 2.0}}
+        )
+    clash = Controller(
+        name="clash",
+        description="a parameter named like a setting (test controller)",
+        source="tests/test_controllers.py",
+        states=SLOW_DITHER.states,
+        parameters=(ControllerParameter("horizon", "s", "named like a setting", 0.0, 1e9, 1.0),),
+        command=SLOW_DITHER.command,
+        rates=SLOW_DITHER.rates,
+    )
+    register_controller(clash)
+    try:
+        with pytest.raises(SettingsError, match="ambiguous, the setting 'horizon'"):
+            ESCSettings.from_mapping({"controller": "clash", "horizon": 10.0})
+    finally:
+        CONTROLLERS.unregister("clash")
+
+
+def test_a_sweep_over_a_controller_parameter(tmp_path):
+    """``controller_parameters.NAME`` is a sweep dimension with the parameter's unit; the flat
+    name is refused with that hint."""
+    config = {
+        "turbine": "nrel5mw",
+        "trajectory_step": 500.0,
+        "grid": {"controller_parameters.dither": [4e4, 8e4]},
+        "settings": {"controller": "slow_dither", "horizon": 2000.0, "t_on": 500.0},
+    }
+    sweep(config, tmp_path / "s", workers=1, progress=False)
+    data = open_sweep(tmp_path / "s")
+    assert data["controller_parameters.dither"].attrs["units"] == "N m s^2"
+    assert list(data["status"].values.ravel()) == ["ok", "ok"]
+    flat = {**config, "grid": {"dither": [4e4, 8e4]}}
+    with pytest.raises(SettingsFileError, match=r"name it controller_parameters\.dither"):
+        sweep(flat, tmp_path / "t", workers=1, progress=False)

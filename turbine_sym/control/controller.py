@@ -108,9 +108,13 @@ class ControllerParameter:
         Whether an unset value is designed for the turbine (the run's settings are resolved
         first, :func:`~turbine_sym.linear.design.resolve_settings`).
     setting : str or None
-        The attribute of :class:`~turbine_sym.control.settings.ESCSettings` its value is read
-        from (a flat run setting, e.g. ``"omega_d"``, or a derived one, ``"psi"``); None: from
-        ``ESCSettings.controller_parameters``.
+        The flat run setting (a field of :class:`~turbine_sym.control.settings.ESCSettings`,
+        e.g. ``"omega_d"``) that holds it, which the controller then owns; None: it is given
+        in ``ESCSettings.controller_parameters``.
+    read : callable or None
+        ``read(settings) -> value`` for a bound parameter whose value is derived from its
+        setting (``psi`` in rad from ``psi_deg``, a corner's default from wd); None: the
+        setting's value as it is.
     """
 
     name: str
@@ -121,6 +125,7 @@ class ControllerParameter:
     default: float | None = None
     designed: bool = False
     setting: str | None = None
+    read: Callable[[Any], float | None] | None = None
 
 
 @dataclass(frozen=True)
@@ -291,7 +296,9 @@ class Controller:
         given = dict(settings.controller_parameters or ())
         values: dict[str, float | None] = {}
         for p in self.parameters:
-            if p.setting is not None:
+            if p.read is not None:
+                values[p.name] = p.read(settings)
+            elif p.setting is not None:
                 values[p.name] = getattr(settings, p.setting)
             else:
                 values[p.name] = given.get(p.name, p.default)

@@ -30,6 +30,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import casadi as ca
+
 from ..errors import ParameterError, UnknownNameError
 from ..plant.equations import estimated_power, filtered_derivative
 from ..registry import Registry
@@ -37,9 +39,11 @@ from ..registry import Registry
 __all__ = [
     "MEASURABLE",
     "OBJECTIVES",
+    "SETTING_SIGNALS",
     "FilterState",
     "Objective",
     "get_objective",
+    "objective_parameters",
     "parse_objective",
     "register_objective",
     "signal_map",
@@ -200,6 +204,36 @@ def signal_map(
     signals.update(measured or {})
     signals.update(filter_states or {})
     return signals
+
+
+#: The signals that are run settings rather than plant quantities: an objective whose
+#: expressions read one owns that setting (``Prhat`` owns ``Td`` and ``Kd``).
+SETTING_SIGNALS = ("Td", "Kd")
+
+
+def objective_parameters(objective: Objective) -> tuple[str, ...]:
+    """The run settings an objective's expressions read (it owns them).
+
+    Derived, never declared: the objective's power and filter expressions are evaluated on
+    symbols and checked for dependence on each of :data:`SETTING_SIGNALS`.
+
+    Parameters
+    ----------
+    objective : Objective
+        A record.
+
+    Returns
+    -------
+    tuple of str
+        The settings it reads, in :data:`SETTING_SIGNALS` order (``("Td", "Kd")`` for
+        ``Prhat``, empty for ``Pr`` and ``Pg``).
+    """
+    symbols = {name: ca.SX.sym(name) for name in (*SIGNALS, *objective.state_names)}
+    expressions = [objective.power(symbols)]
+    for f in objective.filters:
+        expressions += [f.input(symbols), f.time_constant(symbols)]
+    used = ca.vertcat(*(ca.SX(e) for e in expressions))
+    return tuple(n for n in SETTING_SIGNALS if ca.depends_on(used, symbols[n]))
 
 
 def _check_objective(objective: Objective) -> None:

@@ -5,6 +5,18 @@ settings files and sweeps use). The operating point's fields (``V``, ``pitch_deg
 ``Kd``) take their defaults from :class:`~turbine_sym.plant.operating_point.OperatingPoint`
 and travel together as :attr:`ESCSettings.operating_point`.
 
+Each setting has an owner (:func:`setting_owner`): the plant's operating point (``V``,
+``pitch_deg``), the objective (``objective``, ``log_power``, ``objective_scale``, and the
+settings its expressions read: ``Td`` and ``Kd`` belong to ``Prhat``,
+:func:`~turbine_sym.control.objectives.objective_parameters`), the controller (``controller``,
+its parameters: the flat settings it is bound to, ``omega_d`` ... ``omega_l`` for the classic
+ESC, and ``controller_parameters``), the run (``K_tilde0_over_Kstar``, ``t_on``, ``horizon``),
+the scenario (``wind``, ``degradation``, ``sensors``: :attr:`ESCSettings.scenario`) and the
+solver (:attr:`ESCSettings.solver`). The namespace stays flat for the command line, settings
+files and sweeps: a mapping may also name the chosen controller's own parameters flat
+(``{"controller": "slow_dither", "dither": 8e4}``), and a name that is both a setting and one
+of them is refused as ambiguous, naming both.
+
 The dither amplitude and the integrator gain are turbine-specific: left as None they are
 resolved for the turbine being run (its published tuning, else a design by
 :func:`~turbine_sym.linear.design.design_esc`), never taken from another turbine.
@@ -25,17 +37,30 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
-from ..errors import ParameterError, ParameterTypeError, SettingsError, SettingsFileError
+from ..errors import (
+    ParameterError,
+    ParameterTypeError,
+    SettingsError,
+    SettingsFileError,
+    UnknownNameError,
+)
 from ..io import DuplicateKeyError, beside, read_text_file, unique_keys
 from ..plant.degradation import DegradationSchedule
 from ..plant.operating_point import OperatingPoint
 from ..plant.wind import Wind
 from ..validation import bounded, check_keys, finite, long_integer
 from .controller import get_controller
-from .objectives import parse_objective
+from .objectives import get_objective, objective_parameters, parse_objective
 from .sensors import Sensors
 
-__all__ = ["MAX_OUTPUT_POINTS", "SETTING_BOUNDS", "ESCSettings"]
+__all__ = [
+    "MAX_OUTPUT_POINTS",
+    "SETTING_BOUNDS",
+    "ESCSettings",
+    "Scenario",
+    "SolverSettings",
+    "setting_owner",
+]
 
 _OP = OperatingPoint()
 
@@ -64,6 +89,66 @@ MAX_OUTPUT_POINTS = 5_000_000
 
 #: Settings file size limit (bytes).
 MAX_SETTINGS_BYTES = 1_000_000
+
+
+#: The flat settings each fixed owner holds (the controller's and the objective's own depend on
+#: which controller and objective a run has: :func:`setting_owner`).
+OWNED_SETTINGS = {
+    "plant": ("V", "pitch_deg"),
+    "run": ("K_tilde0_over_Kstar", "t_on", "horizon"),
+    "scenario": ("wind", "degradation", "sensors"),
+    "solver": ("output_step", "method", "rtol", "atol", "omega_min", "step", "scheme"),
+    "objective": ("objective", "log_power", "objective_scale"),
+    "controller": ("controller", "controller_parameters"),
+}
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """How a run is integrated (the solver's part of :class:`ESCSettings`; see there).
+
+    Parameters
+    ----------
+    output_step : float
+        Spacing of the output grid (s).
+    method : str
+        The integration method.
+    rtol, atol : float
+        Tolerances of the SUNDIALS integrators (-, the states' units).
+    omega_min : float
+        Stall speed (rad/s).
+    step : float or None
+        Step of the fast path (s), or automatic.
+    scheme : str or None
+        Scheme of the fast path, or chosen.
+    """
+
+    output_step: float
+    method: str
+    rtol: float
+    atol: float
+    omega_min: float
+    step: float | None
+    scheme: str | None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """What happens to the turbine during a run (the scenario's part of :class:`ESCSettings`).
+
+    Parameters
+    ----------
+    wind : Wind or None
+        Wind that varies about V.
+    degradation : DegradationSchedule or None
+        Degradation during the run.
+    sensors : Sensors or None
+        Measurement noise and sampling.
+    """
+
+    wind: Wind | None
+    degradation: DegradationSchedule | None
+    sensors: Sensors | None
 
 
 @dataclass(frozen=True)
@@ -240,6 +325,31 @@ class ESCSettings:
             )
 
     @property
+    def solver(self) -> SolverSettings:
+        """How the run is integrated, as one object."""
+        return SolverSettings(**{n: getattr(self, n) for n in OWNED_SETTINGS["solver"]})
+
+    @property
+    def scenario(self) -> Scenario:
+        """The run's wind, degradation and sensors, as one object."""
+        return Scenario(**{n: getattr(self, n) for n in OWNED_SETTINGS["scenario"]})
+
+    @property
+    def objective_parameters(self) -> dict[str, float]:
+        """The settings the objective owns (its expressions read them), with their values:
+        ``{"Td": ..., "Kd": ...}`` for ``Prhat``, empty for ``Pr`` and ``Pg``.
+        """
+        owned = objective_parameters(get_objective(self.objective))
+        return {name: getattr(self, name) for name in owned}
+
+    @property
+    def controller_values(self) -> dict[str, float | None]:
+        """The controller's parameters with their values (SI units, psi in rad), None for a
+        designed one not yet resolved.
+        """
+        return get_controller(self.controller).values(self)
+
+    @property
     def operating_point(self) -> OperatingPoint:
         """Wind speed, pitch and estimator of the run, as one object."""
         return OperatingPoint(V=self.V, pitch_deg=self.pitch_deg, Td=self.Td, Kd=self.Kd)
@@ -319,7 +429,8 @@ class ESCSettings:
         ----------
         mapping : mapping
             Setting name -> value (the form :meth:`as_dict` writes; missing settings take
-            their defaults).
+            their defaults). The chosen controller's own parameters may be given flat, beside
+            the settings, instead of in ``controller_parameters``.
 
         Returns
         -------
@@ -337,6 +448,7 @@ class ESCSettings:
         """
         if not isinstance(mapping, Mapping):
             raise ParameterTypeError("ESC settings", "a mapping of setting names", mapping)
+        mapping = _flat_controller_parameters(mapping)
         check_keys("ESC settings", mapping, [f.name for f in fields(cls)])
         return cls(**mapping)  # type: ignore[arg-type]
 
@@ -479,3 +591,64 @@ class ESCSettings:
             raise SettingsFileError(path, None, str(err)) from None
         except SettingsError as err:  # unknown keys: only a file has them
             raise SettingsFileError(path, None, str(err)) from None
+
+
+def _flat_controller_parameters(mapping: Mapping[str, object]) -> dict[str, object]:
+    """``mapping`` with the chosen controller's own parameters named flat moved into
+    ``controller_parameters``; a name that is also a setting is ambiguous."""
+    controller = get_controller(mapping.get("controller", ESCSettings.controller))
+    free = [p.name for p in controller.parameters if p.setting is None]
+    flat = {k: v for k, v in mapping.items() if k in free}
+    if not flat:
+        return dict(mapping)
+    fields_ = {f.name for f in fields(ESCSettings)}
+    for name in flat:
+        if name in fields_:
+            raise SettingsError(
+                f"{name}: ambiguous, the setting {name!r} and the parameter {name!r} of "
+                f"controller {controller.name!r}; give the parameter in controller_parameters"
+            )
+    nested = dict(mapping.get("controller_parameters") or {})
+    twice = sorted(set(nested) & set(flat))
+    if twice:
+        raise SettingsError(
+            f"{', '.join(twice)}: given both flat and in controller_parameters; give each once"
+        )
+    rest = {k: v for k, v in mapping.items() if k not in flat}
+    rest["controller_parameters"] = {**nested, **flat}
+    return rest
+
+
+def setting_owner(name: str, settings: ESCSettings | None = None) -> str:
+    """Who owns a flat setting: ``"plant"``, ``"run"``, ``"scenario"``, ``"solver"``,
+    ``"objective"``, ``"objective <name>"`` or ``"controller <name>"``.
+
+    Parameters
+    ----------
+    name : str
+        A setting's name (a field of :class:`ESCSettings`).
+    settings : ESCSettings, optional
+        The run's settings, for its objective and controller (default: the defaults').
+
+    Returns
+    -------
+    str
+        The owner.
+
+    Raises
+    ------
+    UnknownNameError
+        If ``name`` is not a setting.
+    """
+    settings = ESCSettings() if settings is None else settings
+    controller = get_controller(settings.controller)
+    if name in {p.setting for p in controller.parameters}:
+        return f"controller {controller.name}"
+    if name in objective_parameters(get_objective(settings.objective)):
+        return f"objective {settings.objective}"
+    for owner, names in OWNED_SETTINGS.items():
+        if name in names:
+            return owner
+    if name in ("Td", "Kd"):  # read by no objective of this run
+        return "objective (unused by this one)"
+    raise UnknownNameError("setting", name, [f.name for f in fields(ESCSettings)])

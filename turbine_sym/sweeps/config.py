@@ -47,6 +47,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..code_digest import code_digest
+from ..control.controller import CONTROLLERS, get_controller
 from ..control.sensors import COMMON as SENSOR_PARAMETERS
 from ..control.settings import SETTING_BOUNDS, ESCSettings
 from ..errors import (
@@ -92,8 +93,9 @@ MAX_CONFIG_BYTES = 1_000_000
 _TOP_KEYS = ("turbine", "trajectory_step", "grid", "settings")
 _FIELDS = tuple(f.name for f in fields(ESCSettings))
 
-#: Settings that are records whose parameters a grid sweeps by dotted keys.
-RECORD_FIELDS = ("wind", "sensors")
+#: Settings that are records whose parameters a grid sweeps by dotted keys (a controller's
+#: own parameters: ``controller_parameters.NAME``).
+RECORD_FIELDS = ("wind", "sensors", "controller_parameters")
 
 #: Units of the numeric settings that :data:`~turbine_sym.control.settings.SETTING_BOUNDS`
 #: leaves out (the operating point's and the phase); other settings are not quantities.
@@ -117,6 +119,8 @@ def _swept_value(settings: ESCSettings, key: str) -> object:
     if "." not in key:
         return getattr(settings, key)
     head, tail = key.split(".", 1)
+    if head == "controller_parameters":
+        return dict(settings.controller_parameters or ())[tail]
     return getattr(settings, head).value(tail)
 
 
@@ -263,7 +267,9 @@ class SweepConfig:
                 continue
             head, tail = key.split(".", 1)
             record = getattr(first, head)
-            if head == "wind":
+            if head == "controller_parameters":
+                units[key] = get_controller(first.controller).parameter(tail).unit
+            elif head == "wind":
                 units[key] = record.record.parameter(tail).unit
             else:
                 known = {**SENSOR_PARAMETERS, **record.record.parameters}
@@ -424,6 +430,13 @@ class SweepConfig:
                 continue
             if key not in _FIELDS:
                 table = "settings" if key in settings else "grid"
+                controller = CONTROLLERS.get(settings.get("controller", ESCSettings.controller))
+                if controller is not None and key in controller.parameter_names:
+                    raise where.error(
+                        f"{table}.{key}",
+                        f"{key}: a parameter of controller {controller.name!r}; name it "
+                        f"controller_parameters.{key}",
+                    )
                 try:
                     check_keys("ESC settings", {key: None}, _FIELDS)
                 except SettingsError as err:
