@@ -18,13 +18,21 @@ from dataclasses import dataclass
 from typing import Any
 
 import casadi as ca
+import numpy as np
 
 from ..native import serialised
 from ..plant.equations import CASADI
 from ..plant.model import TurbineModel
+from ..plant.operating_point import OperatingPoint
 from .objectives import Objective, get_objective, signal_map
 
-__all__ = ["OPERATING_PARAMETERS", "ObjectiveSystem", "objective_signals", "objective_system"]
+__all__ = [
+    "OPERATING_PARAMETERS",
+    "ObjectiveSystem",
+    "objective_signals",
+    "objective_system",
+    "operating_parameters",
+]
 
 #: Names of the operating parameters ``q``, in order.
 OPERATING_PARAMETERS = ("V", "beta", "Td", "Kd", "scale")
@@ -149,6 +157,38 @@ def objective_system(model: TurbineModel, name: str, log_power: bool = False) ->
     if key not in model.cache:
         model.cache[key] = _build(model, objective, log_power)
     return model.cache[key]
+
+
+def operating_parameters(
+    op: OperatingPoint, *, pitch: float, scale: float, V: float | None = None
+) -> np.ndarray:
+    """The parameter vector ``q`` of an objective system, by name, in
+    :data:`OPERATING_PARAMETERS` order.
+
+    Parameters
+    ----------
+    op : OperatingPoint
+        Wind speed and filtered derivative (``Td``, ``Kd``).
+    pitch : float
+        The pitch (rad), already resolved for the turbine.
+    scale : float
+        Watts per objective unit.
+    V : float, optional
+        A wind speed (m/s) that replaces ``op.V`` (a run's wind at t = 0).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``q``.
+    """
+    values = {
+        "V": op.V if V is None else V,
+        "beta": pitch,
+        "Td": op.Td,
+        "Kd": op.Kd,
+        "scale": scale,
+    }
+    return np.array([values[name] for name in OPERATING_PARAMETERS], dtype=float)
 
 
 def _build(model: TurbineModel, objective: Objective, log_power: bool) -> ObjectiveSystem:

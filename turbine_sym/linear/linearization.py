@@ -17,7 +17,7 @@ import control
 import numpy as np
 from scipy.optimize import brentq
 
-from ..control.objective_system import objective_system
+from ..control.objective_system import objective_system, operating_parameters
 from ..control.settings import ESCSettings
 from ..errors import ParameterError, UnknownNameError
 from ..native import serialised
@@ -234,7 +234,7 @@ def _steady_states(model, system, gains, op, scale, omega_bar=None):
     pitch = op.pitch(model.turbine)
     if omega_bar is None:
         omega_bar = np.atleast_1d(steady_rotor_speed(model, gains, op.V, pitch))
-    q = np.array([op.V, pitch, op.Td, op.Kd, scale])
+    q = operating_parameters(op, pitch=pitch, scale=scale)
     return q, np.asarray(system.steady_state.map(gains.size)(omega_bar, gains, q)), omega_bar
 
 

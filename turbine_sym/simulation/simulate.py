@@ -28,7 +28,7 @@ import casadi as ca
 import numpy as np
 
 from ..control.esc import ESCLoop, esc_loop, loop_parameters
-from ..control.objective_system import objective_system
+from ..control.objective_system import objective_system, operating_parameters
 from ..control.settings import ESCSettings
 from ..errors import NoSteadyStateError, ParameterError
 from ..interrupts import raise_if_interrupted, watching_signals
@@ -312,7 +312,7 @@ def initial_state(
             f"state at K_tilde(0), and there is none ({err})"
         ) from None
     system = objective_system(start, settings.objective, settings.log_power)
-    q = [inputs["V"], pitch, op.Td, op.Kd, settings.objective_scale]
+    q = operating_parameters(op, pitch=pitch, scale=settings.objective_scale, V=inputs["V"])
     plant = np.asarray(system.steady_state(w0, k0, q)).ravel()
     start = dict(zip(system.state_names, plant, strict=True))
     p = loop_parameters(settings, model, on=0.0)
