@@ -18,14 +18,14 @@ import hashlib
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
 
 from ..errors import ParameterError, ParameterTypeError
-from ..validation import bounded, finite
+from ..validation import bounded, check_keys, finite
 from .cp_surface import CpSurface, read_rosco_cp
 from .degradation import Degradation, DegradedSurface
 
@@ -287,6 +287,95 @@ class Turbine:
             name=f"{self.name}, {degradation.label}",
             surface=DegradedSurface(self.surface, degradation),
         )
+
+    def replace(self, **changes: object) -> Turbine:
+        """A copy with some parameters changed, validated again.
+
+        Parameters
+        ----------
+        **changes : object
+            Field name -> new value (``radius``, ``rotor_inertia``, ``limits``, ``name``, ...).
+
+        Returns
+        -------
+        Turbine
+            The copy; its ``origin`` says what changed, and every changed parameter's source
+            says it was set by ``replace`` (a published ESC tuning or reference value then
+            applies only if it still names this rotor's K* and inertia).
+
+        Raises
+        ------
+        SettingsError
+            For an unknown field (with the closest valid one).
+        ParameterError, ParameterTypeError
+            For an invalid value, as the constructor.
+        """
+        names = [f.name for f in fields(self)]
+        check_keys("turbine", changes, names)
+        sources = dict(self.sources)
+        for name in changes:
+            if name not in ("name", "origin", "sources", "esc_tuning", "reference"):
+                sources[name] = f"set by Turbine.replace on {self.origin}"
+        origin = changes.pop("origin", f"{self.origin}, with {', '.join(sorted(changes))} changed")
+        return replace(self, **{"sources": sources, "origin": origin, **changes})
+
+    def scaled(self, factor: float) -> Turbine:
+        """The same rotor scaled geometrically by ``factor`` (the Cp surface unchanged).
+
+        Similarity at a constant tip speed: the radius and the hub height scale as
+        ``factor``, the inertias as ``factor**5`` (mass as ``factor**3`` at a radius of
+        gyration ``~ factor``), the rated power as ``factor**2`` (the swept area), the rotor
+        speeds as ``1 / factor``; the air density, gearbox ratio, fine pitch and the wind
+        speeds of the limits are kept. K* then scales as ``factor**5``.
+
+        Parameters
+        ----------
+        factor : float
+            Length scale (-), > 0.
+
+        Returns
+        -------
+        Turbine
+            The scaled turbine, named and sourced as such (:meth:`replace`).
+        """
+        s = bounded("factor", factor, 0.0, 100.0, "-")
+        limits = self.limits
+        scaled_limits = replace(
+            limits,
+            min_rotor_speed=None if limits.min_rotor_speed is None else limits.min_rotor_speed / s,
+            rated_rotor_speed=None
+            if limits.rated_rotor_speed is None
+            else limits.rated_rotor_speed / s,
+            rated_power=None if limits.rated_power is None else limits.rated_power * s**2,
+        )
+        return self.replace(
+            name=f"{self.name} x {s:g}",
+            radius=self.radius * s,
+            rotor_inertia=self.rotor_inertia * s**5,
+            generator_inertia=self.generator_inertia * s**5,
+            hub_height=None if self.hub_height is None else self.hub_height * s,
+            limits=scaled_limits,
+            origin=f"{self.origin}, scaled by {s:g}",
+        )
+
+    def to_toml(self, path: str | Path) -> Path:
+        """Write the turbine as a turbine file, its Cp table beside it.
+
+        See :func:`~turbine_sym.plant.turbine_file.write_turbine_file`.
+
+        Parameters
+        ----------
+        path : str or Path
+            The ``.toml`` file.
+
+        Returns
+        -------
+        Path
+            ``path``.
+        """
+        from .turbine_file import write_turbine_file
+
+        return write_turbine_file(self, path)
 
     def fingerprint(self) -> str:
         """A digest of everything in the turbine that changes a computed result.

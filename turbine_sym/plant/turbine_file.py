@@ -34,6 +34,7 @@ naming the file, the line and the key.
 
 from __future__ import annotations
 
+import json
 import math
 from functools import cache
 from importlib import resources
@@ -47,8 +48,9 @@ from ..errors import (
     UnknownNameError,
     did_you_mean,
 )
-from ..io import beside, read_toml_file, toml_line
-from .cp_surface import CpSurface, read_rosco_cp
+from ..io import atomic_write, beside, read_toml_file, toml_line
+from .cp_surface import CpSurface, read_rosco_cp, write_rosco_cp
+from .degradation import DegradedSurface
 from .turbine import LIMIT_BOUNDS, PARAMETER_BOUNDS, RPM, RegionLimits, Turbine
 
 __all__ = [
@@ -61,6 +63,7 @@ __all__ = [
     "load_turbine",
     "read_turbine_file",
     "turbines",
+    "write_turbine_file",
 ]
 
 #: The format tag every turbine file starts with.
@@ -252,6 +255,88 @@ def read_turbine_file(path: str | Path) -> Turbine:
         key = next((k for k, v in _NUMBERS.items() if v[0] == err.field), err.field)
         got = err.got if isinstance(err.got, str) else repr(err.got)
         raise reader.fail(key, f"expected {err.expected}, got {got}") from None
+
+
+def write_turbine_file(turbine: Turbine, path: str | Path) -> Path:
+    """Write ``turbine`` as a turbine file that :func:`read_turbine_file` reads back.
+
+    The Cp table is written beside it (``<stem>.Cp_Ct_Cq.txt``, ROSCO format, exactly as
+    read); every number carries the source the turbine holds for it, or says that it was set
+    in code (naming the turbine's origin). Written atomically.
+
+    Parameters
+    ----------
+    turbine : Turbine
+        The turbine; its region-2 limits must be known (a turbine file requires them).
+    path : str or Path
+        The ``.toml`` file to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    ParameterError
+        For a degraded turbine (its surface is not a table: write the clean turbine and
+        degrade it at run time) or one whose required limits are unknown.
+    """
+    path = Path(path)
+    if isinstance(turbine.surface, DegradedSurface):
+        raise ParameterError(
+            "surface",
+            "a turbine over its own Cp table (degrade the clean turbine at run time)",
+            turbine.surface.description,
+        )
+    missing = [
+        key
+        for key, (field, _, required) in _NUMBERS.items()
+        if required and _number_of(turbine, field) is None
+    ]
+    if missing:
+        raise ParameterError(
+            "turbine", f"values for {', '.join(missing)} (a turbine file requires them)", None
+        )
+    table_path = path.with_name(f"{path.stem}.Cp_Ct_Cq.txt")
+    write_rosco_cp(turbine.surface.table, table_path, title=turbine.name)
+    set_in_code = f"set in code (turbine {turbine.name!r} from {turbine.origin})"
+    lines = [
+        "# Written by turbine_sym (write_turbine_file); every number names its source.",
+        f"format = {json.dumps(FORMAT)}",
+        f"name = {json.dumps(turbine.name)}",
+        "",
+        "[cp_table]",
+        f"path = {json.dumps(table_path.name)}",
+        f"source = {json.dumps(turbine.sources.get('cp_table', set_in_code))}",
+    ]
+    for key, (field, factor, _) in _NUMBERS.items():
+        value = _number_of(turbine, field)
+        if value is None:
+            continue
+        lines += [
+            "",
+            f"[{key}]",
+            f"value = {value / factor!r}",
+            f"source = {json.dumps(turbine.sources.get(field, set_in_code))}",
+        ]
+    carried = f"carried over from {turbine.origin}"
+    for table, values in (("esc_tuning", turbine.esc_tuning), ("reference", turbine.reference)):
+        if values:
+            lines += ["", f"[{table}]"]
+            lines += [
+                f"{k} = {{ value = {float(v)!r}, source = {json.dumps(carried)} }}"
+                for k, v in values.items()
+            ]
+    text = "\n".join(lines) + "\n"
+    return atomic_write(path, lambda handle: handle.write(text.encode()))
+
+
+def _number_of(turbine: Turbine, field: str) -> float | None:
+    """A turbine's value of a turbine file's number (SI), from the turbine or its limits."""
+    if field in _LIMIT_FIELDS:
+        return getattr(turbine.limits, field)
+    return getattr(turbine, field)
 
 
 def _numbers_table(
