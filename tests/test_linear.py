@@ -111,3 +111,25 @@ def test_prhat_has_complex_zeros_below_k_star(model, K_star):
     z_above = control.zeros(above.statespace())
     assert np.all(np.abs(z_below.imag) > 0.1)
     assert np.all(np.abs(z_above.imag) < 1e-9)
+
+
+def test_transfer_functions_in_the_papers_form_are_its_closed_forms(model, K_star):
+    """form="paper" against the hand-written transcription of Section IV (an independent
+    route: closed forms vs CasADi Jacobians through ss2tf): P_r = N_r1 / (I s + d0),
+    P_g = (N_g2 s + N_g1) / (I s + d0), 1e-9 relative (ss2tf's rounding is ~1e-15; the
+    Jacobians agree with the closed forms to 3e-16); P_r_hat's denominator is
+    (I s + d0)(Td s + 1)."""
+    from turbine_sym import OperatingPoint, closed_form
+
+    lin = linearize(model, 0.96 * K_star)[0]
+    paper = closed_form(model.turbine, lin.K, lin.omega_bar)
+    pr = lin.transfer_function("P_r", form="paper")
+    pg = lin.transfer_function("P_g", form="paper")
+    np.testing.assert_allclose(pr.den[0][0], paper.D_s, rtol=1e-9)
+    np.testing.assert_allclose(pr.num[0][0], [paper.N_r1], rtol=1e-9)
+    np.testing.assert_allclose(pg.num[0][0], [paper.N_g2, paper.N_g1], rtol=1e-9)
+    monic = lin.transfer_function("P_r")
+    assert monic.den[0][0][0] == 1.0  # python-control's normalised form by default
+    op = OperatingPoint()
+    hat = linearize(model, 0.96 * K_star, op, objective="Prhat")[0].transfer_function(form="paper")
+    np.testing.assert_allclose(hat.den[0][0], np.polymul(paper.D_s, [op.Td, 1.0]), rtol=1e-9)

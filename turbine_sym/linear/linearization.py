@@ -71,6 +71,8 @@ class Linearization:
     flags : tuple of str
         Why the steady state lies outside region 2
         (:func:`~turbine_sym.plant.steady_state.region2_flags`); empty inside it.
+    inertia : float or None
+        The shaft inertia I (kg m^2), for the paper's form of the transfer functions.
     """
 
     K: float
@@ -85,6 +87,7 @@ class Linearization:
     x_bar: np.ndarray
     y_bar: np.ndarray
     flags: tuple[str, ...] = ()
+    inertia: float | None = None
 
     @property
     def V(self) -> float:
@@ -112,7 +115,9 @@ class Linearization:
             states=list(self.states),
         )
 
-    def transfer_function(self, output: str | None = None) -> control.TransferFunction:
+    def transfer_function(
+        self, output: str | None = None, *, form: str = "monic"
+    ) -> control.TransferFunction:
         """The transfer function from ``K`` to one output.
 
         Parameters
@@ -120,6 +125,12 @@ class Linearization:
         output : str or None
             The output's name (``"P_r"``, ``"P_g"``, ...); None: the only output of a
             single-output linearization.
+        form : str
+            ``"monic"``: python-control's normalised form (``b / (s + a)``). ``"paper"``:
+            Section IV's ``N(s) / D(s)`` with ``D(s) = (I s + d0)`` times ``(T s + 1)`` for
+            each filter state of time constant ``T`` (``P_r = N_r1 / (I s + d0)``,
+            ``P_g = (N_g2 s + N_g1) / (I s + d0)``); the same system, the coefficients scaled
+            by ``I`` and the filters' time constants.
 
         Returns
         -------
@@ -138,7 +149,19 @@ class Linearization:
             raise ParameterError(
                 "output", f"one of {', '.join(self.outputs)} (transfer_function(output=...))", None
             )
-        return control.ss2tf(single.statespace())
+        monic = control.ss2tf(single.statespace())
+        if form == "monic":
+            return monic
+        if form != "paper":
+            raise UnknownNameError("form", form, ("monic", "paper"))
+        if self.inertia is None:
+            raise ParameterError("inertia", "the shaft inertia (linearize sets it)", None)
+        # A is triangular (the filters read the rotor, not each other's future): its diagonal
+        # holds the rotor pole -d0 / I and each filter's -1 / T.
+        constants = [-1.0 / a for a in np.diag(self.A)[1:]]
+        leading = self.inertia * float(np.prod(constants))
+        num, den = (np.asarray(c[0][0], dtype=float) * leading for c in (monic.num, monic.den))
+        return control.tf(num, den, inputs=monic.input_labels, outputs=monic.output_labels)
 
     def output(self, name: str) -> Linearization:
         """The single-output linearization of one output.
@@ -360,6 +383,7 @@ def linearize(
             x_bar[i],
             y_bar[i],
             tuple(flags[i]),
+            model.turbine.inertia,
         )
         for i, (k, w) in enumerate(zip(gains, omega_bar, strict=True))
     ]
