@@ -57,7 +57,9 @@ from .linear.closed_form import ClosedForm, closed_form, max_relative_difference
 from .linear.design import ESCDesign, design_esc, resolve_settings
 from .linear.dither import DitherLoss, dither_loss
 from .linear.linearization import (
+    BodeData,
     Linearization,
+    bode_data,
     dither_response,
     linearize,
     objective_matrices,
@@ -140,6 +142,7 @@ __all__ = [
     "STATUSES",
     "WIND_MODELS",
     "AveragedMap",
+    "BodeData",
     "ClosedForm",
     "Controller",
     "ControllerParameter",
@@ -194,6 +197,7 @@ __all__ = [
     "WindParameter",
     "__version__",
     "best_phase",
+    "bode_data",
     "build_model",
     "closed_form",
     "code_digest",
