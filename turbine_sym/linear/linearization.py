@@ -115,6 +115,37 @@ class Linearization:
             states=list(self.states),
         )
 
+    def as_dict(self) -> dict[str, object]:
+        """The linearization as a JSON-ready dictionary.
+
+        Returns
+        -------
+        dict
+            ``K`` (N m s^2), ``omega_bar`` (rad/s), ``states``, ``A``, ``B``, the ``poles``
+            (1/s, as [real, imag] pairs), per output its ``C``, ``D``, ``zeros`` (1/s, sorted
+            [real, imag] pairs) and ``dc_gain`` (output units per N m s^2), and ``flags``.
+        """
+        outputs = {}
+        for name in self.outputs:
+            single = self.output(name)
+            zeros = np.sort_complex(control.zeros(single.statespace()))
+            outputs[name] = {
+                "C": single.C.tolist(),
+                "D": single.D.tolist(),
+                "zeros": [[z.real, z.imag] for z in zeros],
+                "dc_gain": float(single.dc_gain()[0]),
+            }
+        return {
+            "K": self.K,
+            "omega_bar": self.omega_bar,
+            "states": list(self.states),
+            "A": self.A.tolist(),
+            "B": self.B.tolist(),
+            "poles": [[p.real, p.imag] for p in np.linalg.eigvals(self.A)],
+            "outputs": outputs,
+            "flags": list(self.flags),
+        }
+
     def transfer_function(
         self, output: str | None = None, *, form: str = "monic"
     ) -> control.TransferFunction:
