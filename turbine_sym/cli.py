@@ -401,6 +401,8 @@ def _parameter_source(p: ControllerParameter) -> str:
     if p.setting is not None:
         designed = ", designed for the turbine when unset" if p.designed else ""
         return f"the setting {p.setting}{designed}"
+    if p.from_turbine is not None:
+        return "controller_parameters, else the turbine file"
     return f"controller_parameters, default {p.default:g}"
 
 

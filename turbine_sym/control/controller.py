@@ -115,6 +115,10 @@ class ControllerParameter:
         ``read(settings) -> value`` for a bound parameter whose value is derived from its
         setting (``psi`` in rad from ``psi_deg``, a corner's default from wd); None: the
         setting's value as it is.
+    from_turbine : callable or None
+        ``from_turbine(turbine) -> value`` for a free parameter designed from the turbine
+        (a region-2 limit of its file), used when the run gives none; None when absent
+        from the turbine.
     """
 
     name: str
@@ -126,6 +130,7 @@ class ControllerParameter:
     designed: bool = False
     setting: str | None = None
     read: Callable[[Any], float | None] | None = None
+    from_turbine: Callable[[Any], float | None] | None = None
 
 
 @dataclass(frozen=True)
@@ -142,12 +147,17 @@ class LawSymbols:
         Time since switch-on (s), ``t - t_on``.
     on : casadi.SX
         The switch: 0 before switch-on, 1 after.
+    measured : mapping
+        The measured signals as the controller sees them (sensor noise included): ``w``
+        (rad/s) and ``P_g`` (W); empty where the law is evaluated without a plant (the
+        command at t = 0).
     """
 
     states: Mapping[str, Any]
     parameters: Mapping[str, Any]
     tau: Any
     on: Any
+    measured: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -344,7 +354,7 @@ def _check_controller(controller: Controller) -> None:
         if name not in DRIVABLE:
             raise UnknownNameError(f"controller {controller.name!r} driven input", name, DRIVABLE)
     for p in controller.parameters:
-        if p.setting is None and p.default is None and not p.designed:
+        if p.setting is None and p.default is None and p.from_turbine is None:
             raise ParameterError(
                 f"controller {controller.name!r} parameter {p.name}",
                 "a default (or a run setting it is bound to)",
@@ -465,7 +475,11 @@ def discrete_update(
 
     def rate(states: ca.SX) -> ca.SX:
         symbols = LawSymbols(
-            dict(zip(names, ca.vertsplit(states), strict=True)), law.parameters, law.tau, law.on
+            dict(zip(names, ca.vertsplit(states), strict=True)),
+            law.parameters,
+            law.tau,
+            law.on,
+            law.measured,
         )
         f = controller.rates(symbols, J)
         return ca.vertcat(*(f[n] for n in names))

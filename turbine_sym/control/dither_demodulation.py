@@ -38,7 +38,12 @@ from .controller import (
     register_controller,
 )
 
-__all__ = ["DITHER_DEMODULATION", "require_dither_demodulation"]
+__all__ = [
+    "BOUNDED_DITHER_DEMODULATION",
+    "DITHER_DEMODULATION",
+    "DITHER_DEMODULATION_FAMILY",
+    "require_dither_demodulation",
+]
 
 
 def _command(law: LawSymbols) -> dict[str, ca.SX]:
@@ -137,7 +142,67 @@ DITHER_DEMODULATION = register_controller(
 )
 
 
-def require_dither_demodulation(settings: object, analysis: str) -> None:
+def _bounded_rates(law: LawSymbols, J: ca.SX) -> dict[str, ca.SX]:
+    rates = _rates(law, J)
+    w, p = law.measured["w"], law.parameters
+    push = rates["K_tilde"]
+    # Conditional integration (anti-windup): the gain does not move further the way that
+    # took the rotor out of region 2 (a lower gain speeds the rotor up, a higher one slows
+    # it down); it moves back freely.
+    held = ca.logic_or(
+        ca.logic_and(w >= p["omega_high"], push < 0), ca.logic_and(w <= p["omega_low"], push > 0)
+    )
+    rates["K_tilde"] = ca.if_else(held, 0 * push, push)
+    return rates
+
+
+def _limit(name: str):
+    def of(turbine) -> float | None:
+        return getattr(turbine.limits, name)
+
+    return of
+
+
+#: The paper's controller with its integrator held to the turbine's region-2 rotor speeds.
+BOUNDED_DITHER_DEMODULATION = register_controller(
+    Controller(
+        name="esc_bounded",
+        description="dither-demodulation ESC, integrator held to the region-2 rotor speeds",
+        source=(
+            "the paper's ESC (Fig. 1, Section III) with conditional-integration anti-windup "
+            "(Astrom & Hagglund, Advanced PID Control, ISA 2006, Section 3.5) on the rotor "
+            "speed limits of the turbine file"
+        ),
+        states=DITHER_DEMODULATION.states,
+        parameters=(
+            *DITHER_DEMODULATION.parameters,
+            ControllerParameter(
+                "omega_low",
+                "rad/s",
+                "rotor speed below which the gain does not rise (the file's minimum)",
+                0.0,
+                1e3,
+                from_turbine=_limit("min_rotor_speed"),
+            ),
+            ControllerParameter(
+                "omega_high",
+                "rad/s",
+                "rotor speed above which the gain does not fall (the file's rated)",
+                0.0,
+                1e3,
+                from_turbine=_limit("rated_rotor_speed"),
+            ),
+        ),
+        command=_command,
+        rates=_bounded_rates,
+    )
+)
+
+#: The controllers of this module: the same law, so the same design rule and analyses.
+DITHER_DEMODULATION_FAMILY = (DITHER_DEMODULATION.name, BOUNDED_DITHER_DEMODULATION.name)
+
+
+def require_dither_demodulation(settings: object, analysis: str, *, family: bool = False) -> None:
     """Refuse an analysis of the dither-demodulation ESC for settings of another controller.
 
     Parameters
@@ -146,16 +211,21 @@ def require_dither_demodulation(settings: object, analysis: str) -> None:
         The settings (``controller``).
     analysis : str
         What asked, for the message (``"best_phase"``, ...).
+    family : bool
+        Accept every controller of :data:`DITHER_DEMODULATION_FAMILY` (the same law: its
+        design rule holds); False: the paper's controller only (an analysis that would
+        ignore a variant's bounds).
 
     Raises
     ------
     ParameterError
-        Unless ``settings.controller`` is ``"esc"``.
+        Unless ``settings.controller`` is accepted.
     """
-    if settings.controller != DITHER_DEMODULATION.name:
+    accepted = DITHER_DEMODULATION_FAMILY if family else (DITHER_DEMODULATION.name,)
+    if settings.controller not in accepted:
         raise ParameterError(
             "controller",
-            f"{DITHER_DEMODULATION.name!r} ({analysis} is an analysis of the "
+            f"one of {', '.join(accepted)} ({analysis} is an analysis of the "
             "dither-demodulation ESC: its phase, dither and filters)",
             settings.controller,
         )

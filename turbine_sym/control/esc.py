@@ -27,7 +27,7 @@ always gets the 2-D surface.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import casadi as ca
@@ -369,7 +369,8 @@ def _build(
         model, objective, state["w"], filters, *point, measured=measured, cp=cp
     )
     J = objective_value(objective.power(signals), log_power, par["objective_scale"])
-    rates = {"w": true["dw_dt"], **controller.rates(law, J)}
+    seen = replace(law, measured={"w": signals["w"], "P_g": signals["P_g"]})
+    rates = {"w": true["dw_dt"], **controller.rates(seen, J)}
     inputs = [f.input(signals) for f in objective.filters]
     constants = [f.time_constant(signals) for f in objective.filters]
     for f in objective.filters:

@@ -27,7 +27,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..control.controller import get_controller
-from ..control.dither_demodulation import DITHER_DEMODULATION, require_dither_demodulation
+from ..control.dither_demodulation import DITHER_DEMODULATION_FAMILY, require_dither_demodulation
 from ..control.settings import ESCSettings
 from ..errors import ParameterError
 from ..native import serialised
@@ -196,7 +196,7 @@ def design_esc(
         The amplitude and kappa, with the ripples, dither loss and curvature the averaged
         model expects at K*.
     """
-    require_dither_demodulation(settings, "design_esc")
+    require_dither_demodulation(settings, "design_esc", family=True)
     K_star = positive("K_star", K_star)
     amplitude = positive("amplitude_fraction", amplitude_fraction) * K_star
     tau = positive("time_constant", time_constant)
@@ -320,9 +320,17 @@ def resolve_settings(
         ``{"amplitude": ..., "kappa": ...}``: where each came from, ``"given"``,
         ``"published for <turbine> at V = <V> m/s"`` or ``"designed (...)"``.
     """
-    if settings.controller != DITHER_DEMODULATION.name:
-        return _resolved_without_design(settings)
-    if settings.is_resolved:
+    if settings.controller not in DITHER_DEMODULATION_FAMILY:
+        return _resolved_free_parameters(model, settings, {})
+    settings, origin = _resolved_dither_demodulation(model, settings, K_star)
+    return _resolved_free_parameters(model, settings, origin)
+
+
+def _resolved_dither_demodulation(
+    model: TurbineModel, settings: ESCSettings, K_star: float
+) -> tuple[ESCSettings, dict[str, str]]:
+    """The amplitude and kappa of a dither-demodulation ESC: given, published, or designed."""
+    if settings.amplitude is not None and settings.kappa is not None:
         return settings, {"amplitude": "given", "kappa": "given"}
     turbine = model.turbine
     tuning = turbine.esc_tuning
@@ -353,21 +361,33 @@ def resolve_settings(
     return settings.replace(**values), origin
 
 
-def _resolved_without_design(settings: ESCSettings) -> tuple[ESCSettings, dict[str, str]]:
-    """The settings of a controller without a design rule, and where each of its free
-    parameters came from; refused if one that must be designed is unset."""
+def _resolved_free_parameters(
+    model: TurbineModel, settings: ESCSettings, origin: dict[str, str]
+) -> tuple[ESCSettings, dict[str, str]]:
+    """The settings with the controller's free parameters set (given, from the turbine, or
+    their default), and where each came from, added to ``origin``; refused if one has no
+    value."""
     controller = get_controller(settings.controller)
     given = dict(settings.controller_parameters or ())
-    unset = [n for n, value in controller.values(settings).items() if value is None]
-    if unset:
-        raise ParameterError(
-            "controller_parameters",
-            f"values for {', '.join(unset)} (controller {controller.name!r} has no design rule)",
-            given,
-        )
-    origin = {
-        p.name: "given" if p.name in given else "default"
-        for p in controller.parameters
-        if p.setting is None
-    }
+    values, origin = dict(given), dict(origin)
+    for p in controller.parameters:
+        if p.setting is not None:
+            continue
+        if p.name in given:
+            origin[p.name] = "given"
+            continue
+        value = None if p.from_turbine is None else p.from_turbine(model.turbine)
+        if value is not None:
+            values[p.name], origin[p.name] = float(value), f"from the turbine {model.turbine.name}"
+        elif p.default is not None:
+            origin[p.name] = "default"
+        else:
+            raise ParameterError(
+                f"controller_parameters.{p.name}",
+                f"a value (controller {controller.name!r} takes it from the turbine, and "
+                f"{model.turbine.name} gives none)",
+                None,
+            )
+    if values != given:
+        settings = settings.replace(controller_parameters=values)
     return settings, origin

@@ -175,6 +175,7 @@ def _step_function(model: TurbineModel, loop: ESCLoop, substeps: int) -> ca.Func
         parameters={n: par[n] for n in controller.parameter_names},
         tau=t - par["t_on"],
         on=on,
+        measured={"w": seen["w"], "P_g": seen["P_g"]},
     )
     before = ca.vertcat(*(state[n] for n in controller.state_names))
     rates_before = ca.vertcat(*(state[f"{n}_rate"] for n in controller.state_names))
