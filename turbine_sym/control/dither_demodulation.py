@@ -169,9 +169,9 @@ BOUNDED_DITHER_DEMODULATION = register_controller(
         name="esc_bounded",
         description="dither-demodulation ESC, integrator held to the region-2 rotor speeds",
         source=(
-            "the paper's ESC (Fig. 1, Section III) with conditional-integration anti-windup "
-            "(Astrom & Hagglund, Advanced PID Control, ISA 2006, Section 3.5) on the rotor "
-            "speed limits of the turbine file"
+            "the paper's ESC (Fig. 1, Section III) with anti-windup by conditional integration "
+            "(as in Astrom & Hagglund, Advanced PID Control, ISA 2006, on integrator windup) "
+            "on the rotor speed limits of the turbine file"
         ),
         states=DITHER_DEMODULATION.states,
         parameters=(
