@@ -47,6 +47,7 @@ from ..plant.equations import RotorConstants, steady_gain, sympy_backend
 from ..plant.model import TurbineModel
 from ..plant.operating_point import OperatingPoint
 from ..plant.steady_state import gain_of_tsr
+from ..registry import Registry
 from ..validation import finite_array, positive
 from .averaging import best_phase
 from .closed_form import paper_expressions
@@ -646,6 +647,296 @@ def _steady_state_proof(plant: PlantLinearization) -> tuple[Proof, sympy.Expr]:
     )
 
 
+@dataclass(frozen=True)
+class _Context:
+    """What the proofs share: the model and operating point, the plant's expressions, the
+    steady branch and the linearizations at K* and the paper's gains near it."""
+
+    model: TurbineModel
+    K_star: float
+    op: OperatingPoint
+    plant: PlantLinearization
+    K_steady: sympy.Expr
+    branch: _Branch
+    at_k_star: Mapping[str, np.ndarray]
+    lins: tuple
+    zeros: np.ndarray
+
+    def on_steady(self, e: sympy.Expr) -> sympy.Expr:
+        """``e`` with ``K`` by torque balance (proof S), cancelled."""
+        return sympy.cancel(sympy.sympify(e).subs({self.plant.symbols["K"]: self.K_steady}))
+
+    @functools.cached_property
+    def c(self) -> sympy.Expr:
+        """``dN_r1/dK`` at K* along the branch (proofs b2-b4)."""
+        return self.branch.d_dK_at_optimum(self.plant.N_r1)
+
+    @functools.cached_property
+    def D_branch(self) -> sympy.Expr:
+        """``D*(s)``, the denominator on the branch at ``lambda*`` (proofs b2, b3)."""
+        return self.branch.at_optimum(self.plant.D_s)
+
+
+#: The paper's gains over K* other than 1, for the numeric evidence of a1, a2 and a4.
+_NEAR = np.array([0.96, 0.98, 1.02, 1.04])
+
+
+def _context(model: TurbineModel, K_star: float, op: OperatingPoint) -> _Context:
+    plant = plant_linearization()
+    _, K_steady = _steady_state_proof(plant)
+    lins = tuple(linearize(model, K_star * np.concatenate([[1.0], _NEAR]), op))
+    return _Context(
+        model=model,
+        K_star=K_star,
+        op=op,
+        plant=plant,
+        K_steady=K_steady,
+        branch=_branch(K_steady),
+        at_k_star=operating_values(model, K_star, op),
+        lins=lins,
+        zeros=np.array([pg_zero(lin) for lin in lins]),
+    )
+
+
+@dataclass(frozen=True)
+class _ProofStep:
+    """One registered proof: its key (the :attr:`Proof.key`) and the function that builds it
+    from the shared :class:`_Context`."""
+
+    name: str
+    build: Callable[[_Context], Proof]
+
+
+#: The proofs :func:`proofs` gives, in its order (registration order).
+_PROOFS: Registry[_ProofStep] = Registry("proof", _ProofStep)
+
+
+def _proof(name: str) -> Callable[[Callable[[_Context], Proof]], Callable[[_Context], Proof]]:
+    """Register the decorated function as proof ``name``."""
+
+    def register(build: Callable[[_Context], Proof]) -> Callable[[_Context], Proof]:
+        _PROOFS.register(_ProofStep(name, build))
+        return build
+
+    return register
+
+
+@_proof("S")
+def _proof_s(ctx: _Context) -> Proof:
+    """S: torque balance solved for K is the paper's K(Cp)."""
+    return _steady_state_proof(ctx.plant)[0]
+
+
+@_proof("O")
+def _proof_o(ctx: _Context) -> Proof:
+    """O: the spline's lambda* satisfies assumption O (numeric)."""
+    return _optimum_evidence(ctx.model, ctx.op, ctx.at_k_star)
+
+
+@_proof("a1")
+def _proof_a1(ctx: _Context) -> Proof:
+    """(a1): the DC gains vanish at K*."""
+    plant, lins = ctx.plant, ctx.lins
+    omega, Cp_l = plant.symbols["omega"], cp_symbol(1)
+    N_r1, N_g1, d0 = (ctx.on_steady(plant[k]).subs(Cp_l, 0) for k in ("N_r1", "N_g1", "d0"))
+    d0_ratio = sympy.cancel(d0 / (3 * ctx.K_steady * omega))
+    dc_r, dc_g = sympy.cancel(N_r1 / d0), sympy.cancel(N_g1 / d0)
+    return Proof(
+        "a1",
+        "at K* the DC gains P_r(0) = N_r1/d0 and P_g(0) = N_g1/d0 vanish, d0 = 3 K* w* > 0",
+        (_ASSUME_S, _ASSUME_O),
+        True,
+        N_r1 == 0 and N_g1 == 0 and dc_r == 0 and dc_g == 0 and d0_ratio == 1,
+        f"N_r1 = {N_r1}, N_g1 = {N_g1}, d0 = 3 K w = {_text(d0)}",
+        f"linearize: max |P(0)| at K* / at 0.96 K* = "
+        f"{abs(lins[0].dc_gain()).max() / abs(lins[1].dc_gain()).max():.1e} "
+        "(rounding of lambda*)",
+    )
+
+
+@_proof("a2")
+def _proof_a2(ctx: _Context) -> Proof:
+    """(a2): the zero of P_g is at s = 0 at K*."""
+    zero_opt = ctx.on_steady(ctx.plant.pg_zero).subs(cp_symbol(1), 0)
+    return Proof(
+        "a2",
+        "at K* the zero of P_g(s) is at s = 0",
+        (_ASSUME_S, _ASSUME_O),
+        True,
+        zero_opt == 0,
+        f"pg_zero = {zero_opt}",
+        f"pg_zero at K* = {ctx.zeros[0]:.2e} rad/s vs {ctx.zeros[1]:.2e} at 0.96 K*",
+    )
+
+
+@_proof("a3")
+def _proof_a3(ctx: _Context) -> Proof:
+    """(a3): equal DC gains on the whole branch; the zero has the sign of Cp_lambda."""
+    plant, Cp_l = ctx.plant, cp_symbol(1)
+    difference = ctx.on_steady(plant.N_g1 - plant.N_r1)
+    zero_steady = sympy.factor(ctx.on_steady(plant.pg_zero))
+    factor = sympy.cancel(zero_steady / Cp_l)
+    return Proof(
+        "a3",
+        "on the steady branch N_g1 = N_r1 (P_r and P_g have equal DC gains at every K) "
+        "and the zero of P_g has the sign of Cp_lambda",
+        (_ASSUME_S,),
+        True,
+        difference == 0 and not factor.has(Cp_l) and bool(factor.is_positive),
+        f"N_g1 - N_r1 = {difference}; pg_zero = -N_g1/N_g2 = {_text(zero_steady)}",
+    )
+
+
+@_proof("a4")
+def _proof_a4(ctx: _Context) -> Proof:
+    """(a4): the local sign relation, zero = (K - K*) * positive + o(K - K*)."""
+    branch, K_star = ctx.branch, ctx.K_star
+    dzero_dK = branch.d_dK_at_optimum(ctx.plant.pg_zero)
+    dK_opt = sympy.factor(branch.dK_dlambda.subs(cp_symbol(1), 0))
+    crossing = _crossing(ctx.model, K_star, ctx.op)
+    signs = bool(np.all(np.sign(ctx.zeros[1:]) == np.sign(_NEAR - 1)))
+    return Proof(
+        "a4",
+        "near K* the zero's sign is the sign of K - K*: d(zero)/dK > 0 at K*",
+        (_ASSUME_S, _ASSUME_O),
+        True,
+        bool(_under_O(dzero_dK).is_positive) and bool(_under_O(dK_opt).is_negative),
+        f"dK/dlambda = {_text(dK_opt)} < 0 at lambda*; d(zero)/dK = {_text(dzero_dK)} > 0 at K*",
+        f"sign(zero) = sign(K - K*) at K/K* = 0.96, 0.98, 1.02, 1.04: {signs}; the "
+        f"zero crosses s = 0 at K/K* = 1 {crossing / K_star - 1:+.1e} "
+        "(pg_zero_crossing_gain)",
+    )
+
+
+@_proof("a5")
+def _proof_a5(ctx: _Context) -> Proof:
+    """(a5): the global sign relation, which needs properties of the table."""
+    branch, t = ctx.branch, ctx.plant.symbols
+    lam = branch.lam
+    omega_branch = lam * t["V"] / t["R"]
+    stability = sympy.cancel(
+        branch.back(branch.of(ctx.plant.d0)) + omega_branch * lam * branch.dK_dlambda
+    )
+    interval = _sign_interval(ctx.model, ctx.op, ctx.K_star)
+    table = (
+        "d0 > 0 (stable steady states) between lambda and lambda*",
+        "Cp(., beta) unimodal there: sign(Cp_lambda) = sign(lambda* - lambda)",
+    )
+    return Proof(
+        "a5",
+        "globally, sign(zero) = sign(K - K*) on every stretch of the steady branch around "
+        "lambda* that is stable and on which Cp(., beta) rises below lambda* and falls above",
+        (_ASSUME_S, _ASSUME_O, *table),
+        True,
+        stability == 0 and interval["holds"],
+        "d0 = -omega lambda dK/dlambda on the branch (exact), so d0 > 0 makes K(lambda) "
+        "decreasing: sign(K - K*) = sign(lambda* - lambda) = sign(Cp_lambda) = "
+        "sign(zero) (a3)",
+        "on the spline both table properties hold for K/K* in [{:.4g}, {:.4g}], i.e. "
+        "lambda in [{:.4g}, {:.4g}] of the table's [{:g}, {:g}] (2001-point grid), so "
+        "there the sign relation is global".format(
+            *interval["K"], *interval["lambda"], *interval["table"]
+        ),
+        table,
+    )
+
+
+@_proof("b1")
+def _proof_b1(ctx: _Context) -> Proof:
+    """(b1): P_g at K* is N_g2 s / D(s)."""
+    plant, Cp_l = ctx.plant, cp_symbol(1)
+    Pg_opt = sympy.factor(sympy.cancel(ctx.on_steady(plant.P_g).subs(Cp_l, 0)))
+    N_g2 = ctx.on_steady(plant.N_g2)
+    D_opt = ctx.on_steady(plant.D_s).subs(Cp_l, 0)
+    return Proof(
+        "b1",
+        "at K*, P_g(s) = N_g2 s / D(s)",
+        (_ASSUME_S, _ASSUME_O),
+        True,
+        _is_zero(Pg_opt - N_g2 * plant.s / D_opt),
+        f"P_g(s) = {_text(Pg_opt)}",
+    )
+
+
+@_proof("b2")
+def _proof_b2(ctx: _Context) -> Proof:
+    """(b2): P_r / (K - K*) tends to c / D*(s)."""
+    c = ctx.c
+    return Proof(
+        "b2",
+        "P_r(s) / (K - K*) tends to c / D*(s) as K -> K*: the same denominator as P_g at K*",
+        (_ASSUME_S, _ASSUME_O),
+        True,
+        bool(_under_O(c).is_negative) and not c.has(ctx.plant.s),
+        f"c = dN_r1/dK at K* = {_text(c)} < 0; D*(s) = {_text(ctx.D_branch)}",
+    )
+
+
+@_proof("b3")
+def _proof_b3(ctx: _Context) -> Proof:
+    """(b3): the phase relation at K*, P_g leading the limit of P_r by 90 degrees."""
+    s = ctx.plant.s
+    limit = ctx.c / ctx.D_branch  # lim P_r(s) / (K - K*): N_r1 has no s, D(s) is continuous in K
+    ratio = sympy.factor(sympy.cancel(ctx.branch.at_optimum(ctx.plant.P_g) / (-limit)))
+    k = sympy.cancel(ratio / s)
+    return Proof(
+        "b3",
+        "arg P_g(jw) at K* = arg lim_{K -> K*-} P_r(jw) / (K* - K) + 90 deg, for every w > 0 "
+        "(= arg of the limit of P_r(jw)/(K - K*) - 90 deg)",
+        (_ASSUME_S, _ASSUME_O),
+        True,
+        not k.has(s) and bool(_under_O(k).is_positive),
+        f"P_g*(s) / (-c / D*(s)) = {_text(ratio)}: k s with k > 0, arg(j k w) = +90 deg",
+    )
+
+
+@_proof("b4")
+def _proof_b4(ctx: _Context) -> Proof:
+    """(b4): the best demodulation phase of P_g is P_r's phase compensation."""
+    return _best_phase_proof(
+        ctx.plant, ctx.branch, ctx.c, ctx.model, ctx.K_star, ctx.op, ctx.at_k_star
+    )
+
+
+@_proof("c1")
+def _proof_c1(ctx: _Context) -> Proof:
+    """(c1): with the exact acceleration the estimated power is P_r."""
+    plant = ctx.plant
+    exact = objective_linearization("Prhat_exact")
+    same = _is_zero(exact.transfer_function - plant.P_r)
+    registry = _is_zero(objective_linearization("Pr").transfer_function - plant.P_r) and (
+        _is_zero(objective_linearization("Pg").transfer_function - plant.P_g)
+    )
+    return Proof(
+        "c1",
+        "with the exact acceleration, P_r_hat(s) = P_r(s) (paper Sec. V-A); the registry's "
+        "Pr and Pg systems give the plant's P_r(s) and P_g(s)",
+        (),
+        True,
+        same and registry,
+        "Prhat_exact - P_r cancels to 0; Pr - P_r and Pg - P_g cancel to 0",
+    )
+
+
+@_proof("c2")
+def _proof_c2(ctx: _Context) -> Proof:
+    """(c2): with Kd = 1 the estimated power blends P_r below 1/Td and P_g above."""
+    plant, t, s = ctx.plant, ctx.plant.symbols, ctx.plant.s
+    prhat = prhat_linearization()
+    Td = t["Td"]
+    blend = plant.P_r / (1 + Td * s) + plant.P_g * Td * s / (1 + Td * s)
+    split = ctx.on_steady((prhat.transfer_function - blend).subs(t["Kd"], 1))
+    return Proof(
+        "c2",
+        "with Kd = 1, P_r_hat(s) = P_r(s) / (1 + Td s) + P_g(s) Td s / (1 + Td s): P_r below "
+        "1/Td, P_g above (the paper's Fig. 5 reading), and P_r_hat -> P_r as Td -> 0",
+        (_ASSUME_S, "Kd = 1 (the paper's)"),
+        True,
+        split == 0,
+        f"P_r_hat - [P_r/(1 + Td s) + P_g Td s/(1 + Td s)] = {split}",
+    )
+
+
 def proofs(
     model: TurbineModel, K_star: float, op: OperatingPoint | None = None
 ) -> tuple[Proof, ...]:
@@ -663,7 +954,8 @@ def proofs(
     Returns
     -------
     tuple of Proof
-        Each statement with its assumptions, verdict, formulas and numeric evidence.
+        Each statement with its assumptions, verdict, formulas and numeric evidence, in the
+        order of the proofs' registry (S, O, a1-a5, b1-b4, c1, c2).
 
     Raises
     ------
@@ -671,198 +963,8 @@ def proofs(
         As :func:`verify`.
     """
     K_star, _ = _checked(model, K_star, RATIOS)
-    op = OperatingPoint() if op is None else op
-    plant = plant_linearization()
-    t = plant.symbols
-    s, omega, Cp_l = plant.s, t["omega"], cp_symbol(1)
-    proof_s, K_steady = _steady_state_proof(plant)
-    steady = {t["K"]: K_steady}
-
-    def on_steady(e: sympy.Expr) -> sympy.Expr:
-        return sympy.cancel(sympy.sympify(e).subs(steady))
-
-    branch = _branch(K_steady)
-    lam = branch.lam
-    at_k_star = operating_values(model, K_star, op)
-    near = np.array([0.96, 0.98, 1.02, 1.04])  # the paper's gains other than K*
-    lins = linearize(model, K_star * np.concatenate([[1.0], near]), op)
-    zeros = np.array([pg_zero(lin) for lin in lins])
-    out = [proof_s, _optimum_evidence(model, op, at_k_star)]
-
-    # (a1), (a2): DC gains and the zero at K*.
-    N_r1, N_g1, d0 = (on_steady(plant[k]).subs(Cp_l, 0) for k in ("N_r1", "N_g1", "d0"))
-    zero_opt = on_steady(plant.pg_zero).subs(Cp_l, 0)
-    d0_ratio = sympy.cancel(d0 / (3 * K_steady * omega))
-    dc_r, dc_g = sympy.cancel(N_r1 / d0), sympy.cancel(N_g1 / d0)
-    out.append(
-        Proof(
-            "a1",
-            "at K* the DC gains P_r(0) = N_r1/d0 and P_g(0) = N_g1/d0 vanish, d0 = 3 K* w* > 0",
-            (_ASSUME_S, _ASSUME_O),
-            True,
-            N_r1 == 0 and N_g1 == 0 and dc_r == 0 and dc_g == 0 and d0_ratio == 1,
-            f"N_r1 = {N_r1}, N_g1 = {N_g1}, d0 = 3 K w = {_text(d0)}",
-            f"linearize: max |P(0)| at K* / at 0.96 K* = "
-            f"{abs(lins[0].dc_gain()).max() / abs(lins[1].dc_gain()).max():.1e} "
-            "(rounding of lambda*)",
-        )
-    )
-    out.append(
-        Proof(
-            "a2",
-            "at K* the zero of P_g(s) is at s = 0",
-            (_ASSUME_S, _ASSUME_O),
-            True,
-            zero_opt == 0,
-            f"pg_zero = {zero_opt}",
-            f"pg_zero at K* = {zeros[0]:.2e} rad/s vs {zeros[1]:.2e} at 0.96 K*",
-        )
-    )
-
-    # (a3): equal DC gains on the whole branch; the zero has the sign of Cp_lambda.
-    difference = on_steady(plant.N_g1 - plant.N_r1)
-    zero_steady = sympy.factor(on_steady(plant.pg_zero))
-    factor = sympy.cancel(zero_steady / Cp_l)
-    out.append(
-        Proof(
-            "a3",
-            "on the steady branch N_g1 = N_r1 (P_r and P_g have equal DC gains at every K) "
-            "and the zero of P_g has the sign of Cp_lambda",
-            (_ASSUME_S,),
-            True,
-            difference == 0 and not factor.has(Cp_l) and bool(factor.is_positive),
-            f"N_g1 - N_r1 = {difference}; pg_zero = -N_g1/N_g2 = {_text(zero_steady)}",
-        )
-    )
-
-    # (a4): the local sign relation, zero = (K - K*) * positive + o(K - K*).
-    dzero_dK = branch.d_dK_at_optimum(plant.pg_zero)
-    dK_opt = sympy.factor(branch.dK_dlambda.subs(Cp_l, 0))
-    crossing = _crossing(model, K_star, op)
-    signs = bool(np.all(np.sign(zeros[1:]) == np.sign(near - 1)))
-    out.append(
-        Proof(
-            "a4",
-            "near K* the zero's sign is the sign of K - K*: d(zero)/dK > 0 at K*",
-            (_ASSUME_S, _ASSUME_O),
-            True,
-            bool(_under_O(dzero_dK).is_positive) and bool(_under_O(dK_opt).is_negative),
-            f"dK/dlambda = {_text(dK_opt)} < 0 at lambda*; "
-            f"d(zero)/dK = {_text(dzero_dK)} > 0 at K*",
-            f"sign(zero) = sign(K - K*) at K/K* = 0.96, 0.98, 1.02, 1.04: {signs}; the "
-            f"zero crosses s = 0 at K/K* = 1 {crossing / K_star - 1:+.1e} "
-            "(pg_zero_crossing_gain)",
-        )
-    )
-
-    # (a5): the global sign relation needs properties of the table.
-    omega_branch = lam * t["V"] / t["R"]
-    stability = sympy.cancel(
-        branch.back(branch.of(plant.d0)) + omega_branch * lam * branch.dK_dlambda
-    )
-    interval = _sign_interval(model, op, K_star)
-    table = (
-        "d0 > 0 (stable steady states) between lambda and lambda*",
-        "Cp(., beta) unimodal there: sign(Cp_lambda) = sign(lambda* - lambda)",
-    )
-    out.append(
-        Proof(
-            "a5",
-            "globally, sign(zero) = sign(K - K*) on every stretch of the steady branch around "
-            "lambda* that is stable and on which Cp(., beta) rises below lambda* and falls above",
-            (_ASSUME_S, _ASSUME_O, *table),
-            True,
-            stability == 0 and interval["holds"],
-            "d0 = -omega lambda dK/dlambda on the branch (exact), so d0 > 0 makes K(lambda) "
-            "decreasing: sign(K - K*) = sign(lambda* - lambda) = sign(Cp_lambda) = "
-            "sign(zero) (a3)",
-            "on the spline both table properties hold for K/K* in [{:.4g}, {:.4g}], i.e. "
-            "lambda in [{:.4g}, {:.4g}] of the table's [{:g}, {:g}] (2001-point grid), so "
-            "there the sign relation is global".format(
-                *interval["K"], *interval["lambda"], *interval["table"]
-            ),
-            table,
-        )
-    )
-
-    # (b1)-(b3): the phase relation at K*.
-    Pg_opt = sympy.factor(sympy.cancel(on_steady(plant.P_g).subs(Cp_l, 0)))
-    N_g2 = on_steady(plant.N_g2)
-    D_opt = on_steady(plant.D_s).subs(Cp_l, 0)
-    b1 = _is_zero(Pg_opt - N_g2 * s / D_opt)
-    c = branch.d_dK_at_optimum(plant.N_r1)
-    D_branch = branch.at_optimum(plant.D_s)
-    limit = c / D_branch  # lim P_r(s) / (K - K*): N_r1 has no s, D(s) is continuous in K
-    ratio = sympy.factor(sympy.cancel(branch.at_optimum(plant.P_g) / (-limit)))
-    k = sympy.cancel(ratio / s)
-    out.append(
-        Proof(
-            "b1",
-            "at K*, P_g(s) = N_g2 s / D(s)",
-            (_ASSUME_S, _ASSUME_O),
-            True,
-            b1,
-            f"P_g(s) = {_text(Pg_opt)}",
-        )
-    )
-    out.append(
-        Proof(
-            "b2",
-            "P_r(s) / (K - K*) tends to c / D*(s) as K -> K*: the same denominator as P_g at K*",
-            (_ASSUME_S, _ASSUME_O),
-            True,
-            bool(_under_O(c).is_negative) and not c.has(s),
-            f"c = dN_r1/dK at K* = {_text(c)} < 0; D*(s) = {_text(D_branch)}",
-        )
-    )
-    out.append(
-        Proof(
-            "b3",
-            "arg P_g(jw) at K* = arg lim_{K -> K*-} P_r(jw) / (K* - K) + 90 deg, for every w > 0 "
-            "(= arg of the limit of P_r(jw)/(K - K*) - 90 deg)",
-            (_ASSUME_S, _ASSUME_O),
-            True,
-            not k.has(s) and bool(_under_O(k).is_positive),
-            f"P_g*(s) / (-c / D*(s)) = {_text(ratio)}: k s with k > 0, arg(j k w) = +90 deg",
-        )
-    )
-
-    # (b4): the best demodulation phase of P_g is P_r's phase compensation.
-    out.append(_best_phase_proof(plant, branch, c, model, K_star, op, at_k_star))
-
-    # (c): the estimated power.
-    exact = objective_linearization("Prhat_exact")
-    prhat = prhat_linearization()
-    same = _is_zero(exact.transfer_function - plant.P_r)
-    registry = _is_zero(objective_linearization("Pr").transfer_function - plant.P_r) and (
-        _is_zero(objective_linearization("Pg").transfer_function - plant.P_g)
-    )
-    out.append(
-        Proof(
-            "c1",
-            "with the exact acceleration, P_r_hat(s) = P_r(s) (paper Sec. V-A); the registry's "
-            "Pr and Pg systems give the plant's P_r(s) and P_g(s)",
-            (),
-            True,
-            same and registry,
-            "Prhat_exact - P_r cancels to 0; Pr - P_r and Pg - P_g cancel to 0",
-        )
-    )
-    Td = t["Td"]
-    blend = plant.P_r / (1 + Td * s) + plant.P_g * Td * s / (1 + Td * s)
-    split = on_steady((prhat.transfer_function - blend).subs(t["Kd"], 1))
-    out.append(
-        Proof(
-            "c2",
-            "with Kd = 1, P_r_hat(s) = P_r(s) / (1 + Td s) + P_g(s) Td s / (1 + Td s): P_r below "
-            "1/Td, P_g above (the paper's Fig. 5 reading), and P_r_hat -> P_r as Td -> 0",
-            (_ASSUME_S, "Kd = 1 (the paper's)"),
-            True,
-            split == 0,
-            f"P_r_hat - [P_r/(1 + Td s) + P_g Td s/(1 + Td s)] = {split}",
-        )
-    )
-    return tuple(out)
+    ctx = _context(model, K_star, OperatingPoint() if op is None else op)
+    return tuple(step.build(ctx) for step in _PROOFS.values())
 
 
 def _optimum_evidence(
