@@ -24,12 +24,16 @@ from turbine_sym.plant.turbine_file import DEFAULT_TURBINE
 
 from . import (
     convergence_studies,
-    degradation_studies,
+    degradation_drift,
+    degradation_tracking,
+    energy,
     esc_studies,
     linear_studies,
+    log_power,
     report,
+    td_tradeoff,
     time_domain_maps,
-    wind_studies,
+    turbulence,
 )
 from .context import DEFAULT_OUT, Context
 from .study import Study
@@ -39,9 +43,13 @@ STUDIES: list[Study] = [
     *linear_studies.STUDIES,
     *esc_studies.STUDIES,
     *convergence_studies.STUDIES,
-    *degradation_studies.STUDIES,
+    *degradation_drift.STUDIES,
+    *degradation_tracking.STUDIES,
+    *energy.STUDIES,
     *time_domain_maps.STUDIES,
-    *wind_studies.STUDIES,
+    *turbulence.STUDIES,
+    *td_tradeoff.STUDIES,
+    *log_power.STUDIES,
 ]
 _BY_NAME = {study.name: study for study in STUDIES}
 

@@ -1,20 +1,13 @@
-"""Beyond the paper: rotor degradation, a drifting K*, and the energy ESC wins or loses.
+"""Beyond the paper: the energy ESC wins by tracking and loses to its dither (``energy``).
 
-Three studies, kept under ``"beyond"`` in ``summary.json``:
+``energy``, kept under ``"beyond"`` in ``summary.json``: the energy over the horizon of the
+ESC, of the fixed clean K* and of the oracle (the K* of the rotor as it is), the dither's loss
+separated; and the region-2 annual energy in the IEC classes over each model's range, with the
+level where ESC breaks even.
 
-- ``degradation_drift``: K*/K*_clean, lambda* and Cp* over the literature range of every
-  registered degradation model (:mod:`turbine_sym.plant.degradation`).
-- ``degradation_tracking``: the deployed ESC on a rotor that degrades during the run
-  (:data:`SCENARIOS`), against the moving K*, with the averaged prediction on the degraded
-  rotor and the shift of P_g's best phase.
-- ``energy``: the energy over the horizon of the ESC, of the fixed clean K* and of the oracle
-  (the K* of the rotor as it is), the dither's loss separated; and the region-2 annual energy
-  in the IEC classes over each model's range, with the level where ESC breaks even.
-
-The deployed ESC (:func:`deployed`) is tuned once, for the clean rotor, and not retuned as it
-degrades: amplitude and kappa as resolved for the clean turbine (published, or designed), P_r at
-its phase compensation, P_g at its best phase on the clean rotor, P_r_hat at 0 deg (the paper's
-middle case). The horizon energy is computed at constant wind at the context's V, and again in
+The ESC is the deployed one (:func:`analysis.beyond.deployed`), tuned for the clean rotor and
+not retuned as it degrades (:data:`analysis.beyond.SCENARIOS`). The horizon energy is computed
+at constant wind at the context's V, and again in
 turbulent wind (:data:`ENERGY_TURBULENCE`, seeds :data:`ENERGY_SEEDS`; every run takes its
 inputs from its settings, :func:`turbine_sym.simulation.inputs.run_inputs`, which merges the
 wind's breakpoints with the schedule's): there the oracle is a simulated fixed-gain run at the
@@ -25,364 +18,41 @@ and the dither's loss is the averaged model's at that gain over the turbulent wi
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
-from functools import cache
 
 import matplotlib.pyplot as plt
 import numpy as np
 
-from turbine_sym import ESCSettings, Wind, best_phase, predict_convergence, resolve_settings
+from turbine_sym import ESCSettings, Wind
 from turbine_sym.energy.annual import break_even, region2_yield, wind_averaged_equilibrium
 from turbine_sym.energy.climate import IEC_CLASSES, WindClimate, region2_band
 from turbine_sym.energy.horizon import J_PER_KWH, HorizonEnergy, steady_path
 from turbine_sym.linear.dither import dither_loss
-from turbine_sym.plant.degradation import DEGRADATION_MODELS, DegradationSchedule
-from turbine_sym.plant.drift import optimum_drift, rotor_optimum
-from turbine_sym.plant.model import TurbineModel, degraded_model
+from turbine_sym.plant.degradation import DEGRADATION_MODELS
+from turbine_sym.plant.drift import rotor_optimum
+from turbine_sym.plant.model import degraded_model
 from turbine_sym.plotting import (
     degradation_label,
     objective_label,
     plot_annual_losses,
     plot_horizon_energy,
-    plot_optimum_drift,
-    plot_tracking,
 )
 
-from .context import Context, finite_or_none
+from .beyond import (
+    OBJECTIVES,
+    ONSET,
+    SCENARIOS,
+    SWEEP_POINTS,
+    _final_rotor,
+    _K_star,
+    _run,
+    deployed,
+)
+from .context import Context
 from .study import Study
-
-#: Objectives of the deployed ESC, in order.
-OBJECTIVES = ("Pr", "Pg", "Prhat")
-
-#: When the rotor starts to degrade (s): after the ESC switched on (1000 s) and settled.
-ONSET = 2000.0
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A rotor that degrades during a run.
-
-    Attributes
-    ----------
-    name : str
-        Key in the summary and in run labels.
-    title : str
-        Mathtext title.
-    schedule : DegradationSchedule
-        How the degradation changes (a step or a ramp).
-    """
-
-    name: str
-    title: str
-    schedule: DegradationSchedule
-
-    @property
-    def end(self) -> float:
-        """When the degradation stops changing (s)."""
-        return self.schedule.t[-1]
-
-    @property
-    def is_step(self) -> bool:
-        """Whether the change ends in a jump (then a lag at its end means nothing)."""
-        return len(self.schedule.t) > 1 and self.schedule.t[-1] == self.schedule.t[-2]
-
-
-#: The degradation scenarios of the tracking and energy studies (a ramp compressed into the
-#: run: real erosion takes years; the ESC's own time scale is hours).
-SCENARIOS = (
-    Scenario(
-        "cp_step",
-        r"$C_p \times 0.95$ step at 2000 s",
-        DegradationSchedule.step("cp_scale", ONSET, c=0.95),
-    ),
-    Scenario(
-        "erosion_ramp",
-        r"erosion ramp $\Delta(C_d/C_l)$: 0 $\to$ 0.02 over 2000-22000 s",
-        DegradationSchedule.ramp("leading_edge_erosion", ONSET, 22_000.0, delta_eps=0.02),
-    ),
-)
-
-#: Levels per model in the drift and annual-energy sweeps (over the literature range).
-SWEEP_POINTS = 11
 
 #: Relative half-width of the search for the ESC's climate-averaged equilibrium: P_g tuned at
 #: one wind speed can settle far from K* once the climate is averaged (bar10: ~1.3 K*).
 EQUILIBRIUM_SPAN = 0.6
-
-
-def deployed(ctx: Context) -> dict[str, ESCSettings]:
-    """The ESC as deployed on the clean rotor, per objective (amplitude and kappa resolved)."""
-    pg = best_phase(ctx.model, ctx.settings(objective="Pg", omega_d=0.1), K_star=ctx.K_star)
-    psi = {"Pr": ctx.psi_centre, "Pg": pg["psi_best_deg"], "Prhat": 0.0}
-    return {
-        objective: resolve_settings(
-            ctx.model,
-            ctx.settings(objective=objective, psi_deg=psi[objective], K_tilde0_over_Kstar=1.0),
-            K_star=ctx.K_star,
-        )[0]
-        for objective in OBJECTIVES
-    }
-
-
-@cache
-def _K_star(rotor: TurbineModel, pitch: float) -> float:
-    """K* of a (degraded) rotor (N m s^2); the rotors are cached, so is this."""
-    return rotor_optimum(rotor.turbine, pitch)[2]
-
-
-def _final_rotor(ctx: Context, scenario: Scenario) -> TurbineModel:
-    """The model of the rotor once the scenario's degradation is complete."""
-    final = scenario.schedule.degradation(-1)
-    return degraded_model(ctx.model, final.model, dict(final.values))
-
-
-# --- degradation_drift ---------------------------------------------------------------------
-
-
-def degradation_drift(ctx: Context) -> dict:
-    """K*/K*_clean, lambda* and Cp* over each degradation model's literature range."""
-    pitch = ctx.op.pitch(ctx.turbine)
-    drifts = [
-        optimum_drift(ctx.turbine, name, pitch=pitch, points=SWEEP_POINTS)
-        for name in DEGRADATION_MODELS
-    ]
-    scale = next(d for d in drifts if d.model == "cp_scale")
-    axes, _ = plot_optimum_drift(drifts)
-    axes[0, 0].figure.suptitle(
-        f"Optimum of the degraded rotor, {ctx.turbine.name}; $K^*$ does not depend on $V$"
-    )
-    axes[0, 0].figure.tight_layout()
-    return {
-        "models": {
-            d.model: {
-                **d.as_dict(),
-                "unit": DEGRADATION_MODELS[d.model].parameter(d.parameter).unit,
-                "source": DEGRADATION_MODELS[d.model].source,
-            }
-            for d in drifts
-        },
-        "cp_scale_check": {
-            "max_abs_K_ratio_minus_c": float(np.max(np.abs(scale.K_ratio - scale.levels))),
-            "max_abs_lambda_shift": float(np.max(np.abs(scale.tsr_star - scale.tsr_clean))),
-        },
-        "figure": ctx.save_figure(axes[0, 0].figure, "degradation_drift"),
-    }
-
-
-def _drift_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
-    s = studies["degradation_drift"]
-    lines = [
-        "Each model degrades the turbine's Cp surface (a CasADi expression, so the optimum, "
-        "the linearization and the ESC run on it as on the clean one). K* = pi rho R^5 Cp* / "
-        "(2 lambda*^3) at the fine pitch; it does not depend on the wind speed.",
-        "",
-    ]
-    for name, d in s["models"].items():
-        unit = "" if d["unit"] == "-" else f" ({d['unit']})"
-        lines += [
-            f"**{name}** (source: {d['source']}):",
-            "",
-            f"| {d['parameter']}{unit} | K*/K*_clean | lambda* | Cp*/Cp*_clean |",
-            "|---|---|---|---|",
-        ]
-        for level, k, tsr, cp in zip(
-            d["levels"], d["K_star_over_clean"], d["lambda_star"], d["cp_star"], strict=True
-        ):
-            lines.append(f"| {level:.4g} | {k:.4f} | {tsr:.3f} | {cp / d['cp_star_clean']:.4f} |")
-        k, tsr = np.array(d["K_star_over_clean"]), np.array(d["lambda_star"])
-        moved = f"{tsr.min():.3f}" != f"{tsr.max():.3f}"
-        lines += [
-            "",
-            f"Over this range K* moves between {k.min():.4f} and {k.max():.4f} K*_clean; "
-            + (
-                f"lambda* between {tsr.min():.3f} and {tsr.max():.3f} "
-                f"(clean {d['lambda_star_clean']:.3f})."
-                if moved
-                else f"lambda* stays at {d['lambda_star_clean']:.3f}, the clean rotor's."
-            ),
-            "",
-        ]
-    check = s["cp_scale_check"]
-    lines += [
-        f"Uniform scaling by c gives K* = c K*_clean to {check['max_abs_K_ratio_minus_c']:.1e} "
-        f"and leaves lambda* unchanged to {check['max_abs_lambda_shift']:.1e}. The erosion "
-        "model lowers Cp* and moves lambda* down, and the two effects on K* compete: whether "
-        "K* rises or falls depends on how flat the turbine's Cp curve is.",
-        "",
-        "![](degradation_drift.png)",
-    ]
-    return lines
-
-
-# --- degradation_tracking ------------------------------------------------------------------
-
-
-def _run(ctx: Context, scenario: Scenario, objective: str, settings: ESCSettings):
-    return ctx.run(
-        f"degradation_{scenario.name}_{objective}",
-        settings.replace(degradation=scenario.schedule),
-    )
-
-
-def _moving_optimum(ctx: Context, scenario: Scenario, settings: ESCSettings):
-    """The K* of the rotor as it is along the run (times, gains)."""
-    pitch = ctx.op.pitch(ctx.turbine)
-    path = steady_path(
-        ctx.model,
-        settings.replace(degradation=scenario.schedule),
-        lambda rotor: _K_star(rotor, pitch),
-        0.0,
-        settings.horizon,
-    )
-    return path
-
-
-#: How close K_final must be to the degraded K* for an objective to "follow" it.
-FOLLOW_TOLERANCE = 0.01
-
-
-def _time_within(result, after: float, K_target: float) -> float | None:
-    """Time after ``after`` (s) from which K_tilde stays within FOLLOW_TOLERANCE of
-    ``K_target`` to the horizon; None if it is outside at the horizon."""
-    late = result.t >= after
-    outside = np.abs(result.K_tilde[late] / K_target - 1) > FOLLOW_TOLERANCE
-    if outside[-1]:
-        return None
-    return float(result.t[late][np.flatnonzero(outside)[-1] + 1] - after) if outside.any() else 0.0
-
-
-def degradation_tracking(ctx: Context) -> dict:
-    """ESC on P_r, P_g and P_r_hat tuned for the clean rotor, on a rotor degrading in the run."""
-    settings = deployed(ctx)
-    pitch = ctx.op.pitch(ctx.turbine)
-    pg_clean = settings["Pg"].psi_deg
-    figure, axes = plt.subplots(
-        len(SCENARIOS),
-        1,
-        figsize=(9, 3.6 * len(SCENARIOS) + 0.4),
-        sharex=True,
-        layout="constrained",
-    )
-    entries = {}
-    for ax, scenario in zip(np.atleast_1d(axes), SCENARIOS, strict=True):
-        final = _final_rotor(ctx, scenario)
-        K_final = _K_star(final, pitch)
-        results = [_run(ctx, scenario, o, settings[o]) for o in OBJECTIVES]
-        path = _moving_optimum(ctx, scenario, settings["Pr"])
-        runs = []
-        for objective, result in zip(OBJECTIVES, results, strict=True):
-            prediction = predict_convergence(
-                final,
-                settings[objective].replace(K_tilde0_over_Kstar=ctx.K_star / K_final),
-                K_star=K_final,
-            )
-            end = np.interp(scenario.end, result.t, result.K_tilde)
-            runs.append(
-                {
-                    **result.summary(),
-                    "K_final_over_Kstar_degraded": float(result.K_tilde[-1] / K_final),
-                    "predicted_K_inf_over_Kstar_degraded": finite_or_none(prediction.reached),
-                    "time_constant_s": finite_or_none(prediction.time_constant),
-                    "lag_at_end_of_change_over_Kstar_clean": None
-                    if scenario.is_step
-                    else float((end - np.interp(scenario.end, path.t, path.K)) / ctx.K_star),
-                    "time_to_within_1pct_s": _time_within(result, scenario.end, K_final),
-                }
-            )
-        best = best_phase(final, settings["Pg"], K_star=K_final)["psi_best_deg"]
-        entries[scenario.name] = {
-            "title": scenario.title,
-            "schedule": scenario.schedule.as_dict(),
-            "K_star_clean": ctx.K_star,
-            "K_star_degraded": K_final,
-            "K_star_degraded_over_clean": K_final / ctx.K_star,
-            "runs": runs,
-            "pg_best_psi_clean_deg": pg_clean,
-            "pg_best_psi_degraded_deg": best,
-            "pg_best_psi_shift_deg": best - pg_clean,
-        }
-        labels = [
-            f"{objective_label(o)}, $\\psi = {settings[o].psi_deg:.1f}^\\circ$: ends at "
-            f"{r['K_final_over_Kstar_degraded']:.4f} $K^*_\\mathrm{{deg}}$"
-            for o, r in zip(OBJECTIVES, runs, strict=True)
-        ]
-        plot_tracking(
-            results,
-            path.t,
-            path.K,
-            ctx.K_star,
-            ax=ax,
-            labels=labels,
-            reference=r"moving optimum $K^*_\mathrm{deg}(t)$",
-        )
-        ax.set_title(scenario.title, fontsize="medium")
-        ax.set_xlabel("")
-    np.atleast_1d(axes)[-1].set_xlabel("time (s)")
-    figure.suptitle(
-        f"ESC tuned for the clean rotor, on a rotor degrading in the run; {ctx.label()}"
-    )
-    return {"scenarios": entries, "figure": ctx.save_figure(figure, "degradation_tracking")}
-
-
-def _listing(names: list[str], one: str, several: str, none: str) -> str:
-    """``"A follows"``, ``"A and B follow"``, ``"A, B and C follow"`` (``none`` if empty)."""
-    if not names:
-        return none
-    joined = names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
-    return f"{joined} {one if len(names) == 1 else several}"
-
-
-def _lag(value: float | None) -> str:
-    return "(a step)" if value is None else f"{value:+.4f}"
-
-
-def _seconds(value: float | None) -> str:
-    return "never" if value is None else f"{value:.0f}"
-
-
-def _tracking_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
-    s = studies["degradation_tracking"]
-    lines = [
-        "The ESC is tuned once for the clean rotor (ESC on at 1000 s, K_tilde(0) = K*_clean) "
-        "and not retuned; the rotor degrades from 2000 s on. K_final is K_tilde at the "
-        "horizon; the prediction is the averaged ESC's equilibrium on the degraded rotor.",
-        "",
-        "| scenario | K*_deg/K*_clean | objective | psi (deg) | K_final/K*_deg | predicted "
-        "K_inf/K*_deg | settled | time to within 1% of K*_deg after the change (s) | lag at "
-        "the end of the change (K*_clean) |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    verdicts = []
-    for name, e in s["scenarios"].items():
-        followers, others = [], []
-        for r in e["runs"]:
-            predicted = r["predicted_K_inf_over_Kstar_degraded"]
-            lines.append(
-                f"| {name} | {e['K_star_degraded_over_clean']:.4f} | {r['objective']} | "
-                f"{r['psi_deg']:.2f} | {r['K_final_over_Kstar_degraded']:.4f} | "
-                f"{'runaway' if predicted is None else f'{predicted:.4f}'} | "
-                f"{'yes' if r['settled'] else 'no'} | "
-                f"{_seconds(r['time_to_within_1pct_s'])} | "
-                f"{_lag(r['lag_at_end_of_change_over_Kstar_clean'])} |"
-            )
-            miss = r["K_final_over_Kstar_degraded"] - 1
-            if abs(miss) <= FOLLOW_TOLERANCE:
-                followers.append(r["objective"])
-            else:
-                others.append(f"{r['objective']} (ends {100 * miss:+.1f}% off)")
-        verdicts.append(
-            f"*{name}:* K* moves to {e['K_star_degraded_over_clean']:.4f} K*_clean. "
-            + _listing(followers, "follows", "follow", "No objective follows")
-            + f" it to within {100 * FOLLOW_TOLERANCE:g}%"
-            + (f"; {_listing(others, 'does', 'do', '')} not" if others else "")
-            + f". P_g's best phase moves from {e['pg_best_psi_clean_deg']:.2f} to "
-            f"{e['pg_best_psi_degraded_deg']:.2f} deg ({e['pg_best_psi_shift_deg']:+.2f} deg): "
-            "tuned on the clean rotor, its phase is that far off."
-        )
-    return [*lines, "", *verdicts, "", "![](degradation_tracking.png)"]
-
-
-# --- energy --------------------------------------------------------------------------------
 
 
 def _horizon(ctx: Context, settings: dict[str, ESCSettings]) -> tuple[dict, dict]:
@@ -823,20 +493,6 @@ def _annual_verdict(annual: Mapping) -> str:
 
 
 STUDIES = [
-    Study(
-        "degradation_drift",
-        "Rotor degradation: how far K* drifts",
-        degradation_drift,
-        report=_drift_report,
-        group="beyond",
-    ),
-    Study(
-        "degradation_tracking",
-        "Rotor degradation during a run: which objectives track the moving K*",
-        degradation_tracking,
-        report=_tracking_report,
-        group="beyond",
-    ),
     Study(
         "energy",
         "Energy: what ESC wins by tracking and loses to its dither",

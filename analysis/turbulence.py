@@ -1,21 +1,13 @@
-"""Beyond constant wind and perfect sensors: turbulence, noisy sampled sensors, log-power.
+"""Beyond constant wind: the deployed ESC in turbulent wind (the ``turbulence`` study).
 
-Three studies, kept under ``"beyond"`` in ``summary.json``:
+``turbulence``, kept under ``"beyond"`` in ``summary.json``: the deployed ESC (tuned once at
+the operating point: P_r at its phase compensation, P_g at its best phase, P_r_hat at 0 deg;
+the paper's amplitude and gain where they apply) in IEC Kaimal turbulence of 5, 10 and 15 % at
+the mean wind speed, several seeds: where the gain goes, how far it scatters, what energy it
+captures against a fixed K* and against the fixed starting gain; beside it the stochastic
+averaging's prediction of the scatter (:mod:`turbine_sym.linear.stochastic`).
 
-- ``turbulence``: the deployed ESC (tuned once at the operating point: P_r at its phase
-  compensation, P_g at its best phase, P_r_hat at 0 deg; the paper's amplitude and gain where
-  they apply) in IEC Kaimal turbulence of 5, 10 and 15 % at the mean wind speed, several seeds:
-  where the gain goes, how far it scatters, what energy it captures against a fixed K* and
-  against the fixed starting gain; beside it the stochastic averaging's prediction of the
-  scatter (:mod:`turbine_sym.linear.stochastic`).
-- ``td_tradeoff``: P_r_hat with a sampled controller (100 Hz) and white rotor-speed and power
-  noise at two levels: the bias and scatter of the gain against the filtered derivative's
-  time constant Td, the averaged prediction of the bias beside them, and the Td that
-  minimises the total error.
-- ``log_power``: time to within 2 % of K* of the plain and the log-power objective at 5, 7
-  and 9 m/s with the same gains, simulated and predicted, with the rotor's own time constant.
-
-Every run uses the fast path (``method = "fast"``; a sampled controller is always on it).
+Every run uses the fast path (``method = "fast"``).
 """
 
 from __future__ import annotations
@@ -26,27 +18,12 @@ from collections.abc import Mapping
 import matplotlib.pyplot as plt
 import numpy as np
 
-from turbine_sym import (
-    OBJECTIVES,
-    ESCSettings,
-    OperatingPoint,
-    Wind,
-    linearize,
-    predict_convergence,
-)
+from turbine_sym import OBJECTIVES, ESCSettings, Wind, predict_convergence
 from turbine_sym.linear.stochastic import gain_spread, psd_at
-from turbine_sym.plant.steady_state import steady_rotor_speed
-from turbine_sym.plotting import (
-    objective_label,
-    plot_convergence_times,
-    plot_gain_statistics,
-    plot_td_tradeoff,
-    plot_tracking,
-    run_status_note,
-)
+from turbine_sym.plotting import plot_gain_statistics, plot_tracking, run_status_note
 
+from .beyond import START, _label, _number, _second_half, deployed
 from .context import Context, finite_or_none
-from .degradation_studies import deployed
 from .study import Study
 
 #: Turbulence intensities of the study (sigma / V at a point, IEC 61400-1's definition).
@@ -58,26 +35,10 @@ SEEDS = (0, 1, 2)
 #: The objectives of the turbulence study, in order.
 TURBULENCE_OBJECTIVES = ("Pr", "Pg", "Prhat")
 
-#: The ESC starts at the paper's K_tilde(0) = 0.7 K*.
-START = 0.7
-
-
-def _label(objective: str, log_power: bool = False) -> str:
-    return objective_label(objective, log_power)
-
 
 def _turbulent(base: ESCSettings, intensity: float, seed: int) -> ESCSettings:
     return base.replace(method="fast", wind=Wind.turbulent(intensity, seed))
 
-
-def _second_half(result) -> np.ndarray | None:
-    """K_tilde over the second half of the horizon, None if the run stopped before it."""
-    if result.status != "ok":
-        return None
-    return result.K_tilde[result.t >= result.settings.horizon / 2]
-
-
-# --- turbulence ----------------------------------------------------------------------------
 
 #: Fixed gains (over K*) whose energy in turbulence locates the best fixed gain (seed 0).
 FIXED_SCAN = (0.9, 1.0, 1.1)
@@ -266,10 +227,6 @@ def _turbulence_figures(ctx: Context, shown: Mapping, cases: Mapping) -> list[st
     return paths
 
 
-def _number(value, spec: str = ".3f", none: str = "-") -> str:
-    return none if value is None else format(value, spec)
-
-
 #: How a run ended, in words (the report's; figures say it with ``run_status_note``).
 _STATUS_WORDS = {
     "left_cp_table": "left the Cp table",
@@ -400,416 +357,12 @@ def _turbulence_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
     return lines
 
 
-# --- td_tradeoff ---------------------------------------------------------------------------
-
-#: Filtered-derivative time constants of the study (s), log-spaced.
-TD_VALUES = tuple(float(f"{v:.4g}") for v in np.geomspace(0.002, 1.0, 9))
-
-#: The controller's sample period (s): 100 Hz, a common turbine controller rate.
-SAMPLE_PERIOD = 0.01
-
-#: Noise levels: white (independent per sample) rotor-speed and power noise. A speed from
-#: counting encoder pulses over one sample is quantized; 1024 pulses per revolution of a
-#: generator at 97:1 sampled at 100 Hz quantize the rotor speed in steps of 2 pi / (1024 *
-#: 0.01 s) / 97 = 6.3e-3 rad/s, a uniform error of std 1.8e-3 rad/s ("low"); "high" is a
-#: sensor five times worse. Power noise 0.5 % and 1 % of a 5-MW rating.
-NOISE_LEVELS: dict[str, dict[str, float]] = {
-    "none": {},
-    "low": {"w_std": 2e-3, "P_g_std": 2.5e4},
-    "high": {"w_std": 1e-2, "P_g_std": 5e4},
-}
-
-#: Seeds of the noisy runs.
-TD_SEEDS = (0, 1)
-
-#: Horizon of the trade-off runs (s): from K*, five time constants of the averaged loop.
-TD_HORIZON = 30_000.0
-
-
-def td_tradeoff(ctx: Context) -> dict:
-    """P_r_hat, sampled at 100 Hz with white sensor noise: bias and spread of K against Td."""
-    base = deployed(ctx)["Prhat"].replace(
-        method="fast", horizon=TD_HORIZON, K_tilde0_over_Kstar=1.0
-    )
-    wd = base.omega_d
-    predicted = []
-    for Td in TD_VALUES:
-        # The backward-Euler estimator at Ts lags as a continuous one of Td + Ts / 2.
-        effective = base.replace(Td=Td + SAMPLE_PERIOD / 2)
-        p = predict_convergence(ctx.model, effective, K_star=ctx.K_star)
-        predicted.append(
-            {
-                "Td": Td,
-                "bias": finite_or_none(p.reached - 1),
-                "time_constant_s": finite_or_none(p.time_constant),
-            }
-        )
-    small = predicted[0]
-    coefficient = small["bias"] / ((small["Td"] + SAMPLE_PERIOD / 2) * wd**2)
-    levels = {}
-    for name, level in NOISE_LEVELS.items():
-        rows = []
-        for Td, p in zip(TD_VALUES, predicted, strict=True):
-            late, statuses = [], []
-            # From the averaged equilibrium, so the window holds the scatter, not the approach.
-            start = base.replace(Td=Td, K_tilde0_over_Kstar=1 + (p["bias"] or 0.0))
-            for seed in TD_SEEDS if level else TD_SEEDS[:1]:
-                sensors = {"model": "white", "sample_period": SAMPLE_PERIOD, "seed": seed, **level}
-                run = ctx.run(
-                    f"td_tradeoff_{name}_Td{Td:g}_seed{seed}", start.replace(sensors=sensors)
-                )
-                statuses.append(run.status)
-                if _second_half(run) is not None:
-                    late.append(_second_half(run) / ctx.K_star)
-            pooled = np.concatenate(late) if late else np.array([])
-            bias = float(pooled.mean() - 1) if pooled.size else None
-            spread = float(pooled.std()) if pooled.size else None
-            rows.append(
-                {
-                    "Td": Td,
-                    "statuses": statuses,
-                    "bias": bias,
-                    "spread": spread,
-                    "total": None if bias is None else math.hypot(bias, spread),
-                }
-            )
-        finished = [r for r in rows if r["total"] is not None]
-        best = min(finished, key=lambda r: r["total"]) if finished else None
-        levels[name] = {
-            "noise": {"model": "white", **level},
-            "rows": rows,
-            "best_Td": None if best is None else best["Td"],
-            "best_total": None if best is None else best["total"],
-        }
-    axes, _ = plot_td_tradeoff(
-        TD_VALUES,
-        {name: level["rows"] for name, level in levels.items()},
-        [p["bias"] for p in predicted],
-        {name: level["best_Td"] for name, level in levels.items()},
-    )
-    axes[0].figure.suptitle(
-        f"$\\hat P_r$ sampled at {1 / SAMPLE_PERIOD:g} Hz with white sensor noise; "
-        f"{ctx.label()}, $\\omega_d$ = {wd:g} rad/s"
-    )
-    return {
-        "V": ctx.op.V,
-        "omega_d": wd,
-        "psi_deg": base.psi_deg,
-        "sample_period": SAMPLE_PERIOD,
-        "horizon": TD_HORIZON,
-        "seeds": list(TD_SEEDS),
-        "predicted": predicted,
-        "predicted_bias_coefficient": coefficient,
-        "levels": levels,
-        "figure": ctx.save_figure(axes[0].figure, "td_tradeoff"),
-    }
-
-
-def _td_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
-    s = studies["td_tradeoff"]
-    names = list(s["levels"])
-    lines = [
-        f"P_r_hat at psi = {s['psi_deg']:g} deg, wd = {s['omega_d']:g} rad/s, V = {s['V']:g} "
-        f"m/s, sampled at {1 / s['sample_period']:g} Hz (backward-Euler filtered derivative, "
-        "Tustin filters, held gain), each run from the averaged equilibrium of its Td (so the "
-        "window holds the scatter, not the approach); white noise per sample on the "
-        "rotor speed and the generator power: "
-        + "; ".join(
-            f"{n}: "
-            + (
-                ", ".join(
-                    f"{k} = {v:g} {'rad/s' if k == 'w_std' else 'W'}"
-                    for k, v in s["levels"][n]["noise"].items()
-                    if k != "model"
-                )
-                or "no noise"
-            )
-            for n in names
-        )
-        + f". Bias = mean K_tilde/K* - 1 and spread = std/K* over the second half of "
-        f"{s['horizon']:g} s, pooled over seeds {', '.join(map(str, s['seeds']))} (one "
-        "run without noise); total = sqrt(bias^2 + spread^2). Predicted: the averaged "
-        "equilibrium without noise at Td + Ts/2, which is "
-        f"{s['predicted_bias_coefficient']:.1f} Td wd^2 at small Td.",
-        "",
-        "| Td (s) | predicted bias | "
-        + " | ".join(f"bias ({n}) | spread ({n}) | total ({n})" for n in names)
-        + " |",
-        "|---|---|" + "---|---|---|" * len(names),
-    ]
-    for i, p in enumerate(s["predicted"]):
-        cells = []
-        for n in names:
-            r = s["levels"][n]["rows"][i]
-            cells += [
-                _number(r["bias"], "+.4f", "stopped"),
-                _number(r["spread"], ".2e", "-"),
-                _number(r["total"], ".4f", "-"),
-            ]
-        lines.append(f"| {p['Td']:g} | {_number(p['bias'], '+.4f')} | {' | '.join(cells)} |")
-    quiet = s["levels"].get("none")
-    gaps = (
-        [
-            abs(r["bias"] - p["bias"])
-            for r, p in zip(quiet["rows"], s["predicted"], strict=True)
-            if r["bias"] is not None and p["bias"] is not None
-        ]
-        if quiet
-        else []
-    )
-    edges = (s["predicted"][0]["Td"], s["predicted"][-1]["Td"])
-
-    def best(n: str) -> str:
-        level = s["levels"][n]
-        text = (
-            f"{n}: Td = {_number(level['best_Td'], 'g')} s (total "
-            f"{_number(level['best_total'], '.4f')} K*)"
-        )
-        if level["best_Td"] in edges:
-            text += ", at the edge of the grid: the best Td lies at or beyond it"
-        return text
-
-    lines += [
-        "",
-        "*Best Td* (smallest total error on this grid): " + "; ".join(map(best, names)) + ".",
-        "",
-        "*What the averaged analysis explains:* the bias. Without noise the sampled runs sit "
-        + (
-            f"within {max(gaps):.4f} K* of the averaged equilibrium at Td + Ts/2 "
-            if gaps
-            else "near the averaged equilibrium at Td + Ts/2 "
-        )
-        + "(the rest: the hold's half-sample delay, which the continuous averaged loop "
-        "lacks): the filtered derivative's lag turns P_r_hat's phase at the dither and moves "
-        f"the equilibrium by about {s['predicted_bias_coefficient']:.1f} Td wd^2, and noise "
-        "hardly moves the mean. *What it does not:* the spread. "
-        "Noise of the rotor speed reaches the objective through the derivative, amplified by "
-        "I w / (Td + Ts); the averaged loop sees only its spectrum at the dither frequency, "
-        "where the derivative is small, and the product of the speed noise with its own "
-        "derivative (I n_w a_hat_n, broadband) is a nonlinear term it leaves out. Both shrink "
-        "as Td grows, while the bias grows with it: hence a best Td that rises with the noise.",
-        "",
-        f"![]({s['figure'].rsplit('/', 1)[-1]})",
-    ]
-    return lines
-
-
-# --- log_power -----------------------------------------------------------------------------
-
-#: Wind speeds of the log-power study (m/s).
-LOG_SPEEDS = (5.0, 7.0, 9.0)
-
-#: Objectives of the log-power study.
-LOG_OBJECTIVES = ("Pr", "Prhat")
-
-#: The log objective's gain makes both converge equally fast at this speed (m/s).
-REFERENCE_SPEED = 7.0
-
-#: Horizon (s): the plain objective at 5 m/s takes about ten hours.
-LOG_HORIZON = 150_000.0
-
-#: "Within 2 % of K*".
-WITHIN = 0.02
-
-
-def time_within(t: np.ndarray, ratio: np.ndarray, t_on: float) -> float | None:
-    """Time after ``t_on`` (s) from which ``ratio`` stays within :data:`WITHIN` of 1 to the
-    end; None if it is outside at the end."""
-    after = t >= t_on
-    outside = np.abs(ratio[after] - 1) > WITHIN
-    if not outside.size or outside[-1]:
-        return None
-    if not outside.any():
-        return 0.0
-    return float(t[after][np.flatnonzero(outside)[-1] + 1] - t_on)
-
-
-def _steady_power(ctx: Context, K: float, V: float) -> float:
-    pitch = ctx.op.pitch(ctx.turbine)
-    w = steady_rotor_speed(ctx.model, K, V, pitch)
-    return float(ctx.model.power_outputs(w, K, V, pitch)[1])
-
-
-def log_power(ctx: Context) -> dict:
-    """Plain and log-power ESC at 5, 7 and 9 m/s with the same gains: time to 2 % of K*."""
-    tuned = deployed(ctx)
-    rows, rotor = [], {}
-    for V in LOG_SPEEDS:
-        op = OperatingPoint(V=V, pitch_deg=ctx.op.pitch_deg, Td=ctx.op.Td, Kd=ctx.op.Kd)
-        lin = linearize(ctx.model, [ctx.K_star], op)[0]
-        rotor[f"{V:g}"] = {
-            "pole_rad_s": float(lin.A[0, 0]),
-            "time_constant_s": float(-1 / lin.A[0, 0]),
-            "power_at_Kstar_W": _steady_power(ctx, ctx.K_star, V),
-        }
-    for o in LOG_OBJECTIVES:
-        plain = tuned[o].replace(
-            psi_deg=0.0, K_tilde0_over_Kstar=START, horizon=LOG_HORIZON, method="fast"
-        )
-        scale = _steady_power(ctx, ctx.K_star, REFERENCE_SPEED) / plain.objective_scale
-        logged = plain.replace(log_power=True, kappa=plain.kappa * scale)
-        for V in LOG_SPEEDS:
-            for settings in (plain, logged):
-                s = settings.replace(V=V)
-                run = ctx.run(f"log_power_{o}{'_log' if s.log_power else ''}_V{V:g}", s)
-                t, mean = run.period_mean(run.K_tilde)
-                prediction = predict_convergence(ctx.model, s, K_star=ctx.K_star)
-                rows.append(
-                    {
-                        "objective": o,
-                        "log_power": s.log_power,
-                        "V": V,
-                        "kappa": s.kappa,
-                        "status": run.status,
-                        "flags": list(run.flags),
-                        "simulated_s": time_within(t, mean / ctx.K_star, s.t_on),
-                        "predicted_s": time_within(
-                            prediction.t, prediction.K_tilde_over_Kstar, s.t_on
-                        ),
-                        "time_constant_s": finite_or_none(prediction.time_constant),
-                        "K_final_over_Kstar": run.K_final_over_Kstar,
-                    }
-                )
-    series = {}
-    for o in LOG_OBJECTIVES:
-        for logged in (False, True):
-            chosen = [r for r in rows if r["objective"] == o and r["log_power"] == logged]
-            series[_label(o, logged)] = {
-                "objective": o,
-                "log_power": logged,
-                "V": [r["V"] for r in chosen],
-                "simulated": [r["simulated_s"] for r in chosen],
-                "predicted": [r["predicted_s"] for r in chosen],
-            }
-    ax, _ = plot_convergence_times(series)
-    ax.set_title(
-        f"Time to within {100 * WITHIN:g} % of $K^*$ from {START:g} $K^*$, the same gains at "
-        f"every $V$\n{ctx.turbine.name}, $\\omega_d$ = {tuned['Pr'].omega_d:g} rad/s, "
-        f"$\\psi = 0^\\circ$"
-    )
-    ax.figure.tight_layout()
-    return {
-        "reference_speed": REFERENCE_SPEED,
-        "horizon": LOG_HORIZON,
-        "amplitude": tuned["Pr"].amplitude,
-        "omega_d": tuned["Pr"].omega_d,
-        "rows": rows,
-        "rotor": rotor,
-        "figure": ctx.save_figure(ax.figure, "log_power"),
-    }
-
-
-def _seconds(value: float | None) -> str:
-    return "not within" if value is None else f"{value:.0f}"
-
-
-def _log_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
-    s = studies["log_power"]
-    lines = [
-        f"From K_tilde(0) = {START:g} K* at psi = 0 deg, with the same Ad = "
-        f"{s['amplitude']:.3g} N m s^2 and the same kappa at every wind speed; the log "
-        f"objective's kappa is the plain one times the steady power at K* at "
-        f"{s['reference_speed']:g} m/s (in objective units), so both converge equally fast "
-        f"there. Time from switch-on until the period-averaged K_tilde stays within "
-        f"{100 * WITHIN:g} % of K* (horizon {s['horizon']:g} s); predicted from the averaged "
-        "trajectory.",
-        "",
-        "| objective | J | V (m/s) | simulated (s) | predicted (s) | averaged time constant "
-        "at K* (s) | rotor time constant at K* (s) |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for r in s["rows"]:
-        rotor_tau = s["rotor"][f"{r['V']:g}"]["time_constant_s"]
-        lines.append(
-            f"| {r['objective']} | {'log P' if r['log_power'] else 'P'} | {r['V']:g} | "
-            f"{_seconds(r['simulated_s'])} | {_seconds(r['predicted_s'])} | "
-            f"{_number(r['time_constant_s'], '.0f')} | "
-            f"{rotor_tau:.1f} |"
-        )
-    verdicts, factors = [], {}
-    for o in LOG_OBJECTIVES:
-        for logged in (False, True):
-            taus = [
-                r["time_constant_s"]
-                for r in s["rows"]
-                if r["objective"] == o and r["log_power"] == logged
-            ]
-            if None in taus:
-                continue
-            factors[(o, logged)] = max(taus) / min(taus)
-            verdicts.append(
-                f"{o} with {'log P' if logged else 'P'}: the averaged time constant varies "
-                f"by a factor {max(taus) / min(taus):.2f} from "
-                f"{min(LOG_SPEEDS):g} to {max(LOG_SPEEDS):g} m/s"
-            )
-    rotor = [s["rotor"][f"{V:g}"]["time_constant_s"] for V in LOG_SPEEDS]
-    # P_r(s) = N / (I s + ...) is first order with the rotor's time constant tau_r: at psi = 0
-    # the averaged gradient carries Re{1 / (1 + j wd tau_r)} = 1 / (1 + (wd tau_r)^2).
-    dynamic = [1 / (1 + (s["omega_d"] * tau) ** 2) for tau in rotor]
-    gaps = [
-        abs(r["predicted_s"] / r["simulated_s"] - 1)
-        for r in s["rows"]
-        if r["predicted_s"] and r["simulated_s"]
-    ]
-    lines += [
-        "",
-        "*Rate against V:* "
-        + "; ".join(verdicts)
-        + ". "
-        + " ".join(
-            f"For {o}, the log objective "
-            + (
-                "makes the rate independent of V to within 10 %"
-                if factors[(o, True)] <= 1.1
-                else f"does not make the rate independent of V: it cuts the variation from "
-                f"{factors[(o, False)]:.2f}x to {factors[(o, True)]:.2f}x"
-            )
-            + "."
-            for o in LOG_OBJECTIVES
-            if (o, True) in factors and (o, False) in factors
-        ),
-        "",
-        "*Why:* the plain objective's gradient dP/dK scales with the wind power (V^3 at a "
-        "given K/K*, since K* does not depend on V), so its rate does too; the log "
-        "objective's gradient (dP/dK) / P removes that factor, and what remains is the "
-        "rotor's dynamics at the dither frequency: the rotor's own time constant "
-        f"({', '.join(f'{t:.1f} s' for t in rotor)} at {', '.join(f'{V:g}' for V in LOG_SPEEDS)} "
-        "m/s) falls as 1/V, and the dither at wd sees the rotor through its pole: P_r's "
-        "averaged gradient at psi = 0 carries the factor 1 / (1 + (wd tau_r)^2) = "
-        + ", ".join(f"{d:.3f}" for d in dynamic)
-        + f", a ratio {dynamic[-1] / dynamic[0]:.2f} between {max(LOG_SPEEDS):g} and "
-        f"{min(LOG_SPEEDS):g} m/s: what is left of the log rate's dependence on V. The "
-        "averaged analysis explains both: its predicted times are within "
-        + (f"{100 * max(gaps):.1f} %" if gaps else "-")
-        + " of the simulated ones (the rest: the dither ripple of K_tilde and the averaging's "
-        "own error far from K*).",
-        "",
-        f"![]({s['figure'].rsplit('/', 1)[-1]})",
-    ]
-    return lines
-
-
 STUDIES = [
     Study(
         "turbulence",
         "Turbulent wind: where the ESC goes, how far it scatters, what energy it captures",
         turbulence,
         report=_turbulence_report,
-        group="beyond",
-    ),
-    Study(
-        "td_tradeoff",
-        "Noisy sampled sensors: the filtered derivative's Td against bias and scatter",
-        td_tradeoff,
-        report=_td_report,
-        full=True,
-        group="beyond",
-    ),
-    Study(
-        "log_power",
-        "Log-power ESC: does the convergence rate stop depending on V",
-        log_power,
-        report=_log_report,
         group="beyond",
     ),
 ]
