@@ -1,0 +1,168 @@
+"""Shared helpers of the figures: labels, colours and line styles of objectives and gains,
+a run's status note and label."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.colors import to_rgb
+
+from ..control.objectives import OBJECTIVES
+
+__all__ = ["gain_label", "gain_style", "objective_color", "objective_label", "run_status_note"]
+
+
+def objective_label(name: str, log_power: bool = False) -> str:
+    """Mathtext label of a registered objective or of a linearization output.
+
+    Parameters
+    ----------
+    name : str
+        An objective's name, or a linearization output (``"P_r"`` is labelled as the
+        objective ``"Pr"``).
+    log_power : bool
+        Label the log of it.
+
+    Returns
+    -------
+    str
+        The registry's label, or ``name`` if the objective has none.
+    """
+    record = OBJECTIVES.get(name) or OBJECTIVES.get(name.replace("_", ""))
+    label = record.label if record is not None and record.label else name
+    return rf"$\log$ {label}" if log_power else label
+
+
+def objective_color(name: str) -> str:
+    """Colour of an objective in every figure.
+
+    Parameters
+    ----------
+    name : str
+        A registered objective.
+
+    Returns
+    -------
+    str
+        Its place in the registry in the colour cycle (P_r ``C0``, P_g ``C1``, P_r_hat
+        ``C2``, ...); ``C9`` for a name not registered.
+    """
+    names = list(OBJECTIVES)
+    return f"C{names.index(name) % 9}" if name in names else "C9"
+
+
+def _shade(color, index: int, count: int):
+    """``color`` darkened (first of ``count``) to lightened (last), itself when alone."""
+    rgb = np.array(to_rgb(color))
+    amount = 0.0 if count < 2 else 0.7 * (index / (count - 1) - 0.5)
+    target = np.ones(3) if amount > 0 else np.zeros(3)
+    return tuple(rgb + abs(amount) * (target - rgb))
+
+
+#: What a run's status means, for legends.
+_STATUS_TEXT = {
+    "left_cp_table": "left the $C_p$ table",
+    "stalled": "stalled",
+    "gain_not_positive": r"$\tilde K$ reached 0",
+    "integrator_failed": "integrator failed",
+}
+
+
+def run_status_note(result) -> str:
+    """How a run ended, for its legend label.
+
+    Parameters
+    ----------
+    result : ESCResult
+        The run.
+
+    Returns
+    -------
+    str
+        ``" [left the $C_p$ table at 4825 s]"`` for a run that stopped, ``" [not settled]"``
+        for one that has not settled at the horizon, else ``""``.
+    """
+    if result.status != "ok":
+        return f" [{_STATUS_TEXT.get(result.status, result.status)} at {result.t_stop:.0f} s]"
+    return "" if result.settled else " [not settled]"
+
+
+def gain_style(ratio: float, ratios: Sequence[float]) -> dict:
+    """Line style of the operating point ``K = ratio K*`` among ``ratios``.
+
+    K* is black, gains below it blue and solid, above it red and dashed, darker the farther
+    from K*. The nearer a gain is to K*, the wider its line and the lower it is drawn, so
+    curves that coincide (the phases of 0.96 and 0.98 K*, say) stay visible as a dark line
+    on a light one (dashes scale with the width, so coinciding dashed lines differ too).
+
+    Parameters
+    ----------
+    ratio : float
+        The operating point, K/K* (-); one of ``ratios``.
+    ratios : sequence of float
+        Every operating point drawn (K/K*).
+
+    Returns
+    -------
+    dict
+        ``color``, ``lw``, ``ls`` and ``zorder`` for matplotlib.
+    """
+    if abs(ratio - 1) <= 1e-9:
+        return {"color": "black", "lw": 3.0, "ls": "-", "zorder": 2.0}
+    below = ratio < 1
+    side = sorted(
+        (r for r in ratios if abs(r - 1) > 1e-9 and (r < 1) == below), key=lambda r: abs(r - 1)
+    )
+    rank = int(np.argmin([abs(r - ratio) for r in side]))
+    far = rank / max(len(side) - 1, 1)  # 0: nearest K*, 1: farthest
+    return {
+        "color": plt.get_cmap("Blues" if below else "Reds")(0.45 + 0.5 * far),
+        "lw": 2.8 - 1.5 * far,
+        "ls": "-" if below else "--",
+        "zorder": 2.1 + 0.1 * far,
+    }
+
+
+def gain_label(ratio: float) -> str:
+    """Legend label of an operating point.
+
+    Parameters
+    ----------
+    ratio : float
+        The gain over K* (-).
+
+    Returns
+    -------
+    str
+        ``"$K = 0.96\\,K^*$"``, the ratio to two decimals.
+    """
+    return rf"$K = {ratio:.2f}\,K^*$"
+
+
+def _psi_text(psi_deg: float, digits: str = "g") -> str:
+    return rf"$\psi = {psi_deg:{digits}}^\circ$"
+
+
+def _run_label(result) -> str:
+    s = result.settings
+    label = (
+        f"{objective_label(s.objective, s.log_power)}, {_psi_text(s.psi_deg)}, "
+        rf"$\omega_d = {s.omega_d:g}$ rad/s"
+    )
+    return label + run_status_note(result)
+
+
+def _run_colors(results: Sequence) -> list:
+    """One colour per run: its objective's, shaded apart among the runs of one objective."""
+    names = [r.settings.objective for r in results]
+    return [
+        _shade(objective_color(name), names[:i].count(name), names.count(name))
+        for i, name in enumerate(names)
+    ]
+
+
+def _floats(values: Sequence) -> np.ndarray:
+    """A list with None (undefined) as floats with NaN."""
+    return np.array([np.nan if v is None else v for v in values], dtype=float)

@@ -1,0 +1,131 @@
+"""Figures of ESC in varying wind: the gain in turbulence, convergence times against V."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+from .style import _floats, _shade, objective_color
+
+__all__ = ["plot_convergence_times", "plot_gain_statistics"]
+
+
+def plot_gain_statistics(
+    statistics: Mapping[str, Mapping[str, list]], axes=None, xlabel="", x_format="{:g}"
+):
+    """Mean and spread of the gain against a swept quantity, measured and predicted, and the
+    energy against a reference, one colour per objective.
+
+    The objectives' points sit side by side at each value swept, each predicted
+    equilibrium beside its measured mean; where no run of an objective reached the
+    horizon its legend entry says so.
+
+    Parameters
+    ----------
+    statistics : mapping
+        Label -> ``{"x", "mean", "spread", "predicted_mean", "predicted_spread", "energy"}``
+        lists (gains over K*, energy in percent; None where undefined), and optionally
+        ``"objective"``, the registered objective (its colour, :func:`objective_color`).
+    axes : three Axes, optional
+        Where to draw the mean, the spread and the energy.
+    xlabel : str
+        The swept quantity.
+    x_format : str
+        Format of a swept value in the legend (``"{:g} %"``, say).
+
+    Returns
+    -------
+    ndarray of Axes, list of artists
+        The axes drawn on and the artists drawn (for legends and further styling).
+    """
+    if axes is None:
+        _, axes = plt.subplots(1, 3, figsize=(13.5, 4.4), layout="constrained")
+    mean_ax, spread_ax, energy_ax = axes
+    artists = []
+    for i, (label, d) in enumerate(statistics.items()):
+        color = objective_color(d["objective"]) if "objective" in d else f"C{i}"
+        x = np.array(d["x"], dtype=float)
+        step = 0.03 * (np.ptp(x) if x.size > 1 else 1.0)
+        offset = (i - (len(statistics) - 1) / 2) * step
+        mean = _floats(d["mean"])
+        missing = [x_format.format(v) for v, m in zip(x, mean, strict=True) if np.isnan(m)]
+        note = f" (none reached the horizon at {', '.join(missing)})" if missing else ""
+        artists.append(
+            mean_ax.errorbar(
+                x + offset,
+                mean,
+                yerr=_floats(d["spread"]),
+                fmt="o",
+                color=color,
+                capsize=4,
+                label=f"{label}: mean $\\pm$ std{note}",
+            )
+        )
+        artists += mean_ax.plot(
+            x + offset + step / 3,
+            _floats(d["predicted_mean"]),
+            "x",
+            ms=8,
+            mew=1.8,
+            color=color,
+        )
+        artists += spread_ax.plot(x, _floats(d["spread"]), "o-", color=color, label=label)
+        artists += spread_ax.plot(x, _floats(d["predicted_spread"]), "x--", color=color)
+        artists += energy_ax.plot(x, _floats(d["energy"]), "o-", color=color, label=label)
+    artists += mean_ax.plot([], [], "kx", ms=8, mew=1.8, label="averaged equilibrium")
+    artists += spread_ax.plot([], [], "k-", marker="o", label="simulated")
+    artists += spread_ax.plot([], [], "k--", marker="x", label="stochastic averaging")
+    mean_ax.axhline(1.0, color="k", lw=0.8, zorder=1)
+    mean_ax.set_ylabel(r"$\tilde K / K^*$")
+    spread_ax.set_ylabel(r"std$(\tilde K) / K^*$")
+    energy_ax.axhline(0.0, color="k", lw=0.8)
+    energy_ax.set_ylabel(r"energy against a fixed $K^*$ (%)")
+    for ax in axes:
+        ax.set_xlabel(xlabel)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="small")
+    return np.asarray(axes), artists
+
+
+def plot_convergence_times(series: Mapping[str, Mapping[str, list]], ax=None):
+    """Convergence time against wind speed, simulated (solid) and predicted (dashed).
+
+    Parameters
+    ----------
+    series : mapping
+        Label -> ``{"V": [m/s], "simulated": [s or None], "predicted": [s or None]}``, and
+        optionally ``"objective"`` (drawn in its colour, :func:`objective_color`) and
+        ``"log_power"`` (a log objective: darker, square markers).
+    ax : Axes, optional
+        Where to draw; a new figure when None.
+
+    Returns
+    -------
+    Axes, list of Line2D
+        The axes drawn on and the artists drawn (for legends and further styling).
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 4.6))
+    lines = []
+    for i, (label, d) in enumerate(series.items()):
+        logged = bool(d.get("log_power", False))
+        color = objective_color(d["objective"]) if "objective" in d else f"C{i}"
+        color = _shade(color, 0, 2) if logged else color
+        marker = "s" if logged else "o"
+        lines += ax.semilogy(
+            d["V"], _floats(d["simulated"]), marker=marker, ls="-", color=color, label=label
+        )
+        lines += ax.semilogy(d["V"], _floats(d["predicted"]), ls="--", lw=1.2, color=color)
+    lines += ax.plot([], [], "k-", label="simulated")
+    lines += ax.plot([], [], "k--", lw=1.2, label="averaged prediction")
+    ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:,.0f}"))
+    ax.yaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("wind speed $V$ (m/s)")
+    ax.set_ylabel("time to within 2 % of $K^*$ (s)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize="small")
+    return ax, lines
