@@ -219,3 +219,45 @@ def test_a_wind_file_saved_by_a_spreadsheet_is_read(tmp_path):
     path.write_bytes(b"\xef\xbb\xbft, V\r\n0, 8\r\n100, 9\r\n")
     t, V, _ = read_wind_file(path)
     assert t.tolist() == [0.0, 100.0] and V.tolist() == [8.0, 9.0]
+
+
+def test_a_wind_given_as_values_is_the_same_run_as_its_file(model, K_star, tmp_path):
+    """Arrays, a pandas Series indexed by seconds, by time deltas or by timestamps, and the
+    same numbers in a CSV file give one wind and the same run (bit for bit: the same series
+    reaches the same integrator); the settings' JSON form carries it and reads it back."""
+    import pandas as pd
+
+    t = np.arange(0.0, 3001.0, 10.0)
+    V = 8.0 + 0.5 * np.sin(t / 300.0)
+    given = Wind.from_series(t, V)
+    for series in (
+        pd.Series(V, index=t),
+        pd.Series(V, index=pd.to_timedelta(t, unit="s")),
+        pd.Series(V, index=pd.Timestamp("2026-01-01") + pd.to_timedelta(t, unit="s")),
+    ):
+        assert Wind.from_series(series) == given
+    path = tmp_path / "wind.csv"
+    np.savetxt(path, np.column_stack([t, V]), delimiter=",")
+    base = ESCSettings(horizon=3000.0, t_on=500.0, method="fast")
+    from_values = simulate_esc(model, base.replace(wind=given), K_star=K_star)
+    from_file = simulate_esc(
+        model, base.replace(wind={"model": "file", "path": str(path)}), K_star=K_star
+    )
+    assert from_values.status == "ok" and np.ptp(from_values.omega) > 0.1  # the wind moved it
+    np.testing.assert_array_equal(from_values.omega, from_file.omega)
+    assert ESCSettings.from_mapping(base.replace(wind=given).as_dict()).wind == given
+
+
+@pytest.mark.parametrize(
+    ("t", "V", "match"),
+    [
+        ([0.0, 10.0, 5.0], [8.0, 8.0, 8.0], r"wind\.t\[2\]: expected a time >= 10 s"),
+        ([0.0, 10.0, 10.0, 10.0], [8.0] * 4, r"wind\.t\[3\]: expected a time given at most"),
+        ([0.0, 10.0], [8.0, -1.0], r"wind\.V\[1\]: expected a finite number in \[0, 100\]"),
+        ([0.0, 10.0], [8.0, 8.0, 8.0], r"wind\.V: expected as many speeds as times"),
+        ([0.0], [8.0], r"wind\.t: expected a 1-D sequence of 2"),
+    ],
+)
+def test_a_wind_series_with_bad_values_is_refused(t, V, match):
+    with pytest.raises(ParameterError, match=match):
+        Wind.from_series(t, V)

@@ -1,4 +1,6 @@
-"""The ``file`` wind model: a recorded series ``t, V`` read from a CSV file, used as given.
+"""Recorded winds, used as given: the ``file`` model (a series ``t, V`` read from a CSV file)
+and the ``series`` model (the same series given as values: arrays, lists, a pandas Series,
+:meth:`~turbine_sym.plant.wind.records.Wind.from_series`).
 
 The run's ``V`` is not applied to it (it remains the operating point of the linear and
 averaged analyses), but the series' mean over the run must lie within
@@ -128,10 +130,41 @@ def _from_file(values: Mapping[str, Any], c: WindContext):
     t, speed, digest = read_wind_file(values["path"])
     if digest != values["sha256"]:
         _check_file(values)  # raises: the file changed since the wind was built
+    return _used_as_given(t, speed, c, str(values["path"]), "wind.path")
+
+
+def _check_series(values: dict[str, Any]) -> dict[str, Any]:
+    """A series given as values: as long in t as in V, its times non-decreasing, each at most
+    twice (twice is a jump)."""
+    t, speed = np.array(values["t"]), np.array(values["V"])
+    if t.size != speed.size:
+        raise ParameterError("wind.V", f"as many speeds as times ({t.size})", speed.size)
+    steps = np.diff(t)
+    if (steps < 0).any():
+        j = int(np.flatnonzero(steps < 0)[0]) + 1
+        raise ParameterError(
+            f"wind.t[{j}]", f"a time >= {t[j - 1]:g} s (non-decreasing)", float(t[j])
+        )
+    if t.size > 2 and ((steps[1:] == 0) & (steps[:-1] == 0)).any():
+        j = int(np.flatnonzero((steps[1:] == 0) & (steps[:-1] == 0))[0]) + 2
+        raise ParameterError(
+            f"wind.t[{j}]", "a time given at most twice (twice is a jump)", float(t[j])
+        )
+    return values
+
+
+def _from_series(values: Mapping[str, Any], c: WindContext):
+    t, speed = np.array(values["t"]), np.array(values["V"])
+    return _used_as_given(t, speed, c, "the series", "wind.t")
+
+
+def _used_as_given(t: np.ndarray, speed: np.ndarray, c: WindContext, what: str, field: str):
+    """A recorded series checked against the run: it covers ``[0, horizon]`` and its mean
+    over the run is within :data:`FILE_MEAN_TOLERANCE` of V."""
     if t[0] > 0 or t[-1] < c.horizon:
         raise ParameterError(
-            "wind.path",
-            f"a series covering the run [0, {c.horizon:g}] s ({values['path']})",
+            field,
+            f"a series covering the run [0, {c.horizon:g}] s ({what})",
             f"{t[0]:g} to {t[-1]:g} s",
         )
     run_t, run_V = t[t <= c.horizon], speed[t <= c.horizon]
@@ -141,15 +174,15 @@ def _from_file(values: Mapping[str, Any], c: WindContext):
     if abs(mean - c.V) > FILE_MEAN_TOLERANCE * c.V:
         raise ParameterError(
             "V",
-            f"the mean wind speed of {values['path']} over the run, {mean:.4g} m/s, within "
+            f"the mean wind speed of {what} over the run, {mean:.4g} m/s, within "
             f"{FILE_MEAN_TOLERANCE:.0%}: V is the operating point of K*, the ESC design and "
-            "the published tuning, and a file is used as given (set V to its mean)",
+            "the published tuning, and a recorded series is used as given (set V to its mean)",
             c.V,
         )
     return t, speed
 
 
-#: The models of this module (file), which the package registers.
+#: The models of this module (file, series), which the package registers.
 MODELS = (
     WindModel(
         name="file",
@@ -168,5 +201,24 @@ MODELS = (
         source="a measurement or another simulation",
         series=_from_file,
         complete=_check_file,
+    ),
+    WindModel(
+        name="series",
+        description="a recorded series t, V given as values (arrays, a pandas Series), as given",
+        parameters=(
+            WindParameter("t", "s", "series", None, "breakpoint times, non-decreasing", 0.0),
+            WindParameter(
+                "V",
+                "m/s",
+                "series",
+                None,
+                "wind speeds at the times",
+                SPEED_RANGE[0],
+                SPEED_RANGE[1],
+            ),
+        ),
+        source="a measurement or another simulation, held in memory",
+        series=_from_series,
+        complete=_check_series,
     ),
 )

@@ -79,7 +79,8 @@ class WindParameter:
         Returns
         -------
         object
-            The value: a float, an int or a string after its kind, or None.
+            The value: a float, an int, a string or (kind ``"series"``) a tuple of floats
+            after its kind, or None.
 
         Raises
         ------
@@ -90,6 +91,8 @@ class WindParameter:
         field = f"wind.{self.name}"
         if value is None and self.default is None:
             return None
+        if self.kind == "series":
+            return _series_value(field, value, self.low, self.high, self.unit)
         if self.kind == "str":
             if not isinstance(value, str) or not value:
                 raise ParameterTypeError(field, "a non-empty string", value)
@@ -106,6 +109,31 @@ class WindParameter:
             return number
         unit = "" if self.unit == "-" else self.unit
         return bounded(field, value, self.low, self.high, unit, closed=True)
+
+
+#: Most points of a wind series given as values (a year at 6 s).
+MAX_SERIES_POINTS = 5_000_000
+
+
+def _series_value(field: str, value: object, low: float, high: float, unit: str) -> tuple:
+    """A sequence of finite numbers in ``[low, high]``, as a tuple of floats."""
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterTypeError(field, "a sequence of numbers", value) from None
+    if array.ndim != 1 or array.size < 2 or array.size > MAX_SERIES_POINTS:
+        raise ParameterError(
+            field, f"a 1-D sequence of 2 to {MAX_SERIES_POINTS:.0e} numbers", f"shape {array.shape}"
+        )
+    bad = ~np.isfinite(array) | (array < low) | (array > high)
+    if bad.any():
+        j = int(np.flatnonzero(bad)[0])
+        raise ParameterError(
+            f"{field}[{j}]",
+            f"a finite number in [{low:g}, {high:g}] {unit}".rstrip(),
+            float(array[j]),
+        )
+    return tuple(array.tolist())
 
 
 @dataclass(frozen=True)
@@ -277,6 +305,43 @@ class Wind:
             checked = record.complete(checked)
         object.__setattr__(self, "model", record.name)
         object.__setattr__(self, "values", tuple(checked.items()))
+
+    @classmethod
+    def from_series(cls, t: object, V: object = None) -> Wind:
+        """A recorded wind given as values (the ``series`` model), used as given.
+
+        Parameters
+        ----------
+        t : array_like or pandas.Series
+            Breakpoint times (s), non-decreasing (a time given twice is a jump); or, with
+            ``V`` None, a pandas Series of wind speeds indexed by time (numbers in s, or
+            timestamps or time deltas, counted from the first).
+        V : array_like, optional
+            Wind speeds at the times (m/s).
+
+        Returns
+        -------
+        Wind
+            ``Wind("series", {"t": ..., "V": ...})``.
+
+        Raises
+        ------
+        ParameterTypeError, ParameterError
+            For values that are not a series of finite times and speeds in (0, 100] m/s.
+        """
+        if V is None:
+            index = getattr(t, "index", None)
+            if index is None:
+                raise ParameterTypeError(
+                    "wind", "times and speeds, or a pandas Series of speeds indexed by time", t
+                )
+            if hasattr(index, "total_seconds") or hasattr(index, "tz"):
+                offsets = index - index[0]
+                times = np.asarray(offsets.total_seconds(), dtype=float)
+            else:
+                times = np.asarray(index, dtype=float)
+            t, V = times, np.asarray(t, dtype=float)
+        return cls("series", {"t": t, "V": V})
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, object]) -> Wind:
