@@ -18,6 +18,7 @@ __all__ = [
     "NoAveragedMapError",
     "NoOptimumError",
     "NoSteadyStateError",
+    "OpenFASTFileError",
     "OutputPathError",
     "ParameterError",
     "ParameterTypeError",
@@ -204,6 +205,21 @@ class SettingsFileError(InputFileError, SettingsError):
 
 class TurbineFileError(InputFileError):
     """A turbine definition file is malformed: names the file, the line and the key.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    line : int or None
+        1-based line number of the problem, ``None`` when it concerns the whole file.
+    message : str
+        What was expected and what arrived (it names the key).
+    """
+
+
+class OpenFASTFileError(InputFileError):
+    """A file of an OpenFAST model (``.fst``, ElastoDyn, ServoDyn, ROSCO ``DISCON.IN``) is
+    missing, unreadable or lacks a value: names the file, the line where known, and the key.
 
     Parameters
     ----------

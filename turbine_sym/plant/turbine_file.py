@@ -262,7 +262,9 @@ def write_turbine_file(turbine: Turbine, path: str | Path) -> Path:
 
     The Cp table is written beside it (``<stem>.Cp_Ct_Cq.txt``, ROSCO format, exactly as
     read); every number carries the source the turbine holds for it, or says that it was set
-    in code (naming the turbine's origin). Written atomically.
+    in code (naming the turbine's origin); an ``[esc_tuning]`` or ``[reference]`` entry carries
+    the source held under ``"<table>.<key>"`` (as :mod:`~turbine_sym.plant.openfast` gives
+    them), or names the turbine's origin. Written atomically.
 
     Parameters
     ----------
@@ -325,7 +327,8 @@ def write_turbine_file(turbine: Turbine, path: str | Path) -> Path:
         if values:
             lines += ["", f"[{table}]"]
             lines += [
-                f"{k} = {{ value = {float(v)!r}, source = {json.dumps(carried)} }}"
+                f"{k} = {{ value = {float(v)!r}, "
+                f"source = {json.dumps(turbine.sources.get(f'{table}.{k}', carried))} }}"
                 for k, v in values.items()
             ]
     text = "\n".join(lines) + "\n"
