@@ -223,6 +223,17 @@ def test_errors_name_the_file_and_the_key(cases, tmp_path):
     assert isinstance(err.value, InputFileError) and isinstance(err.value, ValueError)
     _edit(ed, "sixty-three   TipRad", "63   TipRad")
 
+    # Another version's layout: openfast_io reads by position, so the values of two swapped
+    # lines land under each other's keys; the line that names the key tells.
+    lines = ed.read_text().splitlines(keepends=True)
+    swapped = list(lines)
+    swapped[45], swapped[46] = lines[46], lines[45]  # TipRad (line 46) and HubRad (47)
+    ed.write_text("".join(swapped))
+    with pytest.raises(OpenFASTFileError, match=r"TipRad: openfast_io read 1\.5 where") as err:
+        turbine_from_openfast(fst)
+    assert err.value.line == 47
+    ed.write_text("".join(lines))
+
     _edit(discon, "! WE_RhoAir", "! WE_RhoAir_gone")
     with pytest.raises(OpenFASTFileError, match="WE_RhoAir: missing") as err:
         turbine_from_openfast(fst)

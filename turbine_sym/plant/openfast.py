@@ -37,7 +37,9 @@ and its second mass moment ``S`` about the root,
 The ``.fst``, ElastoDyn, its blades and ServoDyn are read with ``openfast_io``'s readers, one
 file at a time: its ``InputReader_OpenFAST.execute`` reads every module of the model, and on
 ROSCO 2.10.6's own test cases it fails in modules a turbine file does not need (HydroDyn of
-the IEA 15-MW monopile, the BAR_10 BeamDyn blade). The ``DISCON.IN`` is read by a minimal
+the IEA 15-MW monopile, the BAR_10 BeamDyn blade). Its readers go by position, so every
+value taken is checked against the line that names its key: a file in another version's
+layout is refused, not misread. The ``DISCON.IN`` is read by a minimal
 parser of its ``value ! key - comment`` lines: ``openfast_io`` reads it only through the
 ``rosco`` package (``rosco.toolbox.utilities.read_DISCON``), whose dependencies (WISDEM
 among them) are far heavier than this one file. ``openfast_io`` is an optional dependency,
@@ -113,10 +115,21 @@ class _Model:
                 path, self.line_of(path, key), f"{key}: expected a number, got {got}"
             )
         value = float(value)
+        line = self.line_of(path, key)
+        if line is None:
+            raise OpenFASTFileError(path, None, f"{key}: missing (no line names it)")
+        first = self.lines(path)[line - 1].split()[0]
+        if _float_or_none(first) != value:  # a positional reader on another version's layout
+            raise OpenFASTFileError(
+                path,
+                line,
+                f"{key}: openfast_io read {value!r} where the line says {first!r}: the file's "
+                "layout is not the one openfast_io's reader expects (another OpenFAST version?)",
+            )
         if not math.isfinite(value) or (positive and value <= 0):
             raise OpenFASTFileError(
                 path,
-                self.line_of(path, key),
+                line,
                 f"{key}: expected a {'positive' if positive else 'finite'} number, got {value!r}",
             )
         return value
@@ -130,6 +143,13 @@ class _Model:
         if not path.is_file():
             raise OpenFASTFileError(referrer, line, f"{key}: no such file {str(path)!r}")
         return path
+
+
+def _float_or_none(text: str) -> float | None:
+    try:
+        return float(text)
+    except ValueError:
+        return None
 
 
 def _call(path: Path, what: str, read) -> None:
