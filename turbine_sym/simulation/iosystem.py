@@ -17,14 +17,14 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..control.esc import ESCLoop, esc_loop, loop_parameters
+from ..control.esc import ESCLoop, loop_parameters
 from ..control.settings import ESCSettings
 from ..linear.design import resolve_settings
 from ..native import serialised
 from ..plant.model import TurbineModel
 from ..plant.optimum import find_optimum
-from .inputs import InputSignal, continuous_noise, run_inputs
-from .simulate import initial_state
+from .inputs import InputSignal
+from .simulate import run_start
 
 __all__ = ["ESCIOSystem", "esc_iosystem"]
 
@@ -109,17 +109,7 @@ def esc_iosystem(
     if K_star is None:
         K_star = find_optimum(model, settings.operating_point).K_star
     settings, _ = resolve_settings(model, settings, K_star=K_star)
-    schedule = settings.degradation
-    loop = esc_loop(
-        model,
-        settings.objective,
-        settings.log_power,
-        controller=settings.controller,
-        degradation=None if schedule is None else schedule.model,
-        noise=continuous_noise(settings),
-    )
-    inputs = run_inputs(settings, model.turbine)
-    x0 = initial_state(model, loop, settings, K_star, inputs.at(0.0)[:, 0])
+    loop, inputs, x0 = run_start(model, settings, K_star)
     before, after = (loop_parameters(settings, model, on=on) for on in (0.0, 1.0))
     t_on = settings.t_on
 

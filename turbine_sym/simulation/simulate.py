@@ -40,7 +40,7 @@ from ..plant.steady_state import steady_rotor_speed
 from ..registry import Registry
 from ..solver_output import captured_solver_output
 from .fast import integrate_fast
-from .inputs import continuous_noise, run_inputs
+from .inputs import InputSignal, continuous_noise, run_inputs
 from .outputs import output_signals
 from .problem import Integration, Integrator, RunProblem, first_invalid, leaving_cp_table
 from .result import ESCResult
@@ -331,6 +331,42 @@ def _with_controller_states(
     return np.array([values[n] for n in loop.state_names], dtype=float)
 
 
+def run_start(
+    model: TurbineModel, settings: ESCSettings, K_star: float
+) -> tuple[ESCLoop, InputSignal, np.ndarray]:
+    """What every route of a run starts from: its loop, its inputs and its initial state.
+
+    Parameters
+    ----------
+    model : TurbineModel
+        The turbine.
+    settings : ESCSettings
+        Resolved settings.
+    K_star : float
+        Optimal gain (N m s^2).
+
+    Returns
+    -------
+    loop : ESCLoop
+        The loop of the run's controller, objective, degradation and noise.
+    inputs : InputSignal
+        The run's exogenous inputs.
+    x0 : numpy.ndarray
+        The initial state (:func:`initial_state`).
+    """
+    schedule = settings.degradation
+    loop = esc_loop(
+        model,
+        settings.objective,
+        settings.log_power,
+        controller=settings.controller,
+        degradation=None if schedule is None else schedule.model,
+        noise=continuous_noise(settings),
+    )
+    inputs = run_inputs(settings, model.turbine)
+    return loop, inputs, initial_state(model, loop, settings, K_star, inputs.at(0.0)[:, 0])
+
+
 @serialised
 def simulate_esc(
     model: TurbineModel,
@@ -398,17 +434,7 @@ def _simulate(
         K_star = find_optimum(model, settings.operating_point).K_star
     settings, origin = resolve_settings(model, settings, K_star=K_star)
     grid = _output_grid(settings, t_out)
-    schedule = settings.degradation
-    loop = esc_loop(
-        model,
-        settings.objective,
-        settings.log_power,
-        controller=settings.controller,
-        degradation=None if schedule is None else schedule.model,
-        noise=continuous_noise(settings),
-    )
-    inputs = run_inputs(settings, model.turbine)
-    x0 = initial_state(model, loop, settings, K_star, inputs.at(0.0)[:, 0])
+    loop, inputs, x0 = run_start(model, settings, K_star)
     problem = RunProblem(model, loop, settings, grid, x0, inputs)
     sampled = settings.sensors is not None and settings.sensors.sample_period is not None
     outcome = (integrate_sampled if sampled else INTEGRATORS[settings.method])(problem)
