@@ -49,6 +49,7 @@ from turbine_sym.plotting import (
 )
 
 from .context import Context, finite_or_none
+from .esc_studies import not_ended_normally
 from .study import Study
 
 #: Objectives of the deployed ESC, in order.
@@ -354,7 +355,7 @@ def _tracking_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
     ]
     verdicts = []
     for name, e in s["scenarios"].items():
-        followers, others = [], []
+        followers, others, undecided = [], [], []
         for r in e["runs"]:
             predicted = r["predicted_K_inf_over_Kstar_degraded"]
             lines.append(
@@ -366,7 +367,10 @@ def _tracking_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
                 f"{_lag(r['lag_at_end_of_change_over_Kstar_clean'])} |"
             )
             miss = r["K_final_over_Kstar_degraded"] - 1
-            if abs(miss) <= FOLLOW_TOLERANCE:
+            stopped = not_ended_normally([r])
+            if stopped:
+                undecided.append(stopped.removeprefix("not decided: "))
+            elif abs(miss) <= FOLLOW_TOLERANCE:
                 followers.append(r["objective"])
             else:
                 others.append(f"{r['objective']} (ends {100 * miss:+.1f}% off)")
@@ -375,6 +379,7 @@ def _tracking_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
             + _listing(followers, "follows", "follow", "No objective follows")
             + f" it to within {100 * FOLLOW_TOLERANCE:g}%"
             + (f"; {_listing(others, 'does', 'do', '')} not" if others else "")
+            + (f"; not decided for {'; '.join(undecided)}" if undecided else "")
             + f". P_g's best phase moves from {e['pg_best_psi_clean_deg']:.2f} to "
             f"{e['pg_best_psi_degraded_deg']:.2f} deg ({e['pg_best_psi_shift_deg']:+.2f} deg): "
             "tuned on the clean rotor, its phase is that far off."

@@ -12,7 +12,7 @@ paper's -23 and 30), P_g at the compensation and +-5 deg.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import matplotlib.pyplot as plt
@@ -156,11 +156,45 @@ def run_table(entry: Mapping) -> list[str]:
     return lines
 
 
-def verdict(holds: bool, meta: Mapping) -> str:
-    """'reproduced' / 'NOT reproduced' in the paper's case, else 'holds' / 'does not hold'."""
+def not_ended_normally(runs: Sequence[Mapping]) -> str | None:
+    """Why a claim decided from ``runs`` (their summary entries) is not decided, or None.
+
+    A run that did not end normally (status other than ``ok``) stopped at a gain on its way
+    somewhere, not where it went: no claim is decided from it. The text names those runs and
+    how they ended. Every verdict of the report goes through this rule (:func:`verdict`).
+    """
+    stopped = [r for r in runs if r["status"] != "ok"]
+    if not stopped:
+        return None
+    return "not decided: " + "; ".join(
+        f"{r['objective']} at psi = {r['psi_deg']:g} deg, wd = {r['omega_d']:g} rad/s "
+        f"ended {r['status']} at {r['t_stop']:.0f} s (K = {r['K_final_over_Kstar']:.4f} K*)"
+        for r in stopped
+    )
+
+
+def verdict(
+    holds: bool,
+    meta: Mapping,
+    runs: Sequence[Mapping] = (),
+    undecided: str | None = None,
+    qualifier: str = "",
+) -> str:
+    """The verdict on a claim: 'reproduced' / 'NOT reproduced' in the paper's case, else
+    'holds here' / 'does not hold here', followed by ``qualifier``.
+
+    ``runs``: the summary entries of the runs the claim is decided from; if one did not end
+    normally the claim is not decided (:func:`not_ended_normally`), else if ``undecided``
+    gives another reason (e.g. :func:`unsettled_misses`), that.
+    """
+    reason = not_ended_normally(runs) or undecided
+    if reason:
+        return reason
     if meta.get("paper_case"):
-        return "reproduced" if holds else "NOT reproduced"
-    return "holds here" if holds else "does not hold here"
+        said = "reproduced" if holds else "NOT reproduced"
+    else:
+        said = "holds here" if holds else "does not hold here"
+    return said + qualifier
 
 
 def _problem_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
@@ -188,7 +222,8 @@ def _problem_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
         "",
         *run_table(entry),
         "",
-        f"*Ours:* {undecided or verdict(holds, meta)}. P_r reaches {pr:.4f} K*, {pg_said}. "
+        f"*Ours:* {verdict(holds, meta, entry['runs'], undecided)}. P_r reaches {pr:.4f} K*, "
+        f"{pg_said}. "
         f"![]({_name(entry)})",
     ]
 
@@ -210,7 +245,7 @@ def _fast_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
         "",
         *run_table(entry),
         "",
-        f"*Ours:* {undecided or verdict(holds, meta)}. P_r ends at {pr[0]:.4f} and "
+        f"*Ours:* {verdict(holds, meta, entry['runs'], undecided)}. P_r ends at {pr[0]:.4f} and "
         f"{pr[1]:.4f} K*; P_g's "
         f"result moves by {100 * spread / 10:.1f}% of K* per degree of psi. "
         f"![]({_name(entry)})",
@@ -231,9 +266,12 @@ def _slow_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
         return [*lines, "*Ours:* not decided: `esc_phase_fast` did not run."]
     spread_fast = _k(fast, "Pg", 2) - _k(fast, "Pg", 0)
     below = sum(k < 0.99 for k in pg_slow)
+    fast_pg = [r for r in fast["runs"] if r["objective"] == "Pg"]
+    runs = [fast_pg[0], fast_pg[2], *(r for r in slow["runs"] if r["objective"] == "Pg")]
+    said = verdict(abs(spread_slow) < abs(spread_fast), meta, runs, qualifier=" as a sensitivity")
     return [
         *lines,
-        f"*Ours:* {verdict(abs(spread_slow) < abs(spread_fast), meta)} as a sensitivity: the "
+        f"*Ours:* {said}: the "
         f"spread of P_g's K_final over the three phases falls from {spread_fast:.3f} K* at "
         f"wd = 0.1 to {spread_slow:.3f} K* at wd = 0.01. "
         f"{_count(below, len(pg_slow)).capitalize()} P_g runs end more "
@@ -268,7 +306,9 @@ def _solution_report(studies: Mapping[str, dict], meta: Mapping) -> list[str]:
     runs = [r for r in entry["runs"] if r["objective"] == "Prhat"][:3]
     ks = [r["K_final_over_Kstar"] for r in runs]
     undecided = unsettled_misses(runs, lambda k: abs(k - 1) < 0.01)
-    said = undecided or verdict(all(abs(k - 1) < 0.01 for k in ks), meta) + " within 1% of K*"
+    said = verdict(
+        all(abs(k - 1) < 0.01 for k in ks), meta, runs, undecided, qualifier=" within 1% of K*"
+    )
     return [
         "*Claim:* with P_r_hat (Td = 0.01 s), ESC at wd = 0.1 rad/s converges to K* for psi in "
         "{-30, 0, 30} deg; psi only changes the rate.",

@@ -1,0 +1,87 @@
+"""The report's verdicts, flags and reference gains, from small summaries built by hand (the
+study and report functions are called directly, so these tests take no simulation)."""
+
+from __future__ import annotations
+
+import pytest
+
+
+def _run(objective: str, psi: float, K_final: float, status: str = "ok", **more) -> dict:
+    return {
+        "objective": objective,
+        "omega_d": 0.01,
+        "psi_deg": psi,
+        "amplitude": 9.97e4,
+        "kappa": 3.85e5,
+        "K_final_over_Kstar": K_final,
+        "settled": status == "ok",
+        "drift_over_Kstar": 0.0 if status == "ok" else -0.15,
+        "predicted_K_at_horizon_over_Kstar": None,
+        "predicted_K_inf_over_Kstar": None,
+        "time_constant_s": None,
+        "status": status,
+        "t_stop": 40_000.0 if status == "ok" else 4510.0,
+        "settings_origin": {"amplitude": "designed", "kappa": "designed"},
+        "flags": [],
+        **more,
+    }
+
+
+def _phase_entry(pg: list[float], statuses: list[str], omega_d: float) -> dict:
+    runs = [_run("Pr", -45, 0.9983), _run("Pr", 8, 1.0006)]
+    runs += [_run("Pg", p, k, s) for p, k, s in zip((-50, -45, -40), pg, statuses, strict=True)]
+    for run in runs:
+        run["omega_d"] = omega_d
+    return {"runs": runs, "psi_centre_deg": -45.0, "figure": "x.png", "flags": []}
+
+
+def test_a_sensitivity_from_a_run_that_stopped_is_not_decided():
+    """Source: the NREL 5-MW at V = 3.5 m/s, where the report said Fig. 4b 'holds here as a
+    sensitivity' from a P_g run that ended gain_not_positive at 4510 s (K = 0.0037 K*)."""
+    from analysis.esc_studies import _slow_report
+
+    fast = _phase_entry([0.05, 0.40, 0.57], ["ok"] * 3, 0.1)
+    slow = _phase_entry([0.0037, 0.3895, 0.4610], ["gain_not_positive", "ok", "ok"], 0.01)
+    text = "\n".join(_slow_report({"esc_phase_fast": fast, "esc_phase_slow": slow}, {}))
+    assert "holds here" not in text and "does not hold" not in text
+    said = "*Ours:* not decided: Pg at psi = -50 deg, wd = 0.01 rad/s ended gain_not_positive"
+    assert said in text
+    # The same runs all ending normally decide it.
+    slow = _phase_entry([0.0037, 0.3895, 0.4610], ["ok"] * 3, 0.01)
+    text = "\n".join(_slow_report({"esc_phase_fast": fast, "esc_phase_slow": slow}, {}))
+    assert "*Ours:* holds here as a sensitivity" in text
+
+
+@pytest.mark.parametrize("status", ["left_cp_table", "gain_not_positive", "integrator_failed"])
+def test_every_verdict_goes_through_the_one_rule(status):
+    from analysis.esc_studies import not_ended_normally, verdict
+
+    runs = [_run("Pr", 0, 1.0), _run("Pg", 5, 0.4, status)]
+    said = verdict(True, {"paper_case": True}, runs, qualifier=" within 1% of K*")
+    assert said == not_ended_normally(runs) and said.startswith("not decided: Pg at psi = 5")
+    assert status in said and "reproduced" not in said
+    assert verdict(True, {"paper_case": True}, runs[:1], qualifier=" x") == "reproduced x"
+
+
+def test_the_tracking_verdict_is_not_decided_for_a_run_that_stopped():
+    from analysis.degradation_studies import _tracking_report
+
+    def run(objective: str, K: float, status: str) -> dict:
+        return {
+            **_run(objective, 0, K, status),
+            "K_final_over_Kstar_degraded": K,
+            "predicted_K_inf_over_Kstar_degraded": 1.0,
+            "time_to_within_1pct_s": None,
+            "lag_at_end_of_change_over_Kstar_clean": None,
+        }
+
+    scenario = {
+        "K_star_degraded_over_clean": 0.95,
+        "runs": [run("Pr", 1.0, "ok"), run("Pg", 1.3, "left_cp_table")],
+        "pg_best_psi_clean_deg": -22.0,
+        "pg_best_psi_degraded_deg": -21.0,
+        "pg_best_psi_shift_deg": 1.0,
+    }
+    text = "\n".join(_tracking_report({"degradation_tracking": {"scenarios": {"s": scenario}}}, {}))
+    assert "Pr follows it to within 1%; not decided for Pg at psi = 0 deg" in text
+    assert "left_cp_table" in text and "Pg (ends" not in text
