@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from turbine_sym import closed_form, linearize, max_relative_difference, pg_zero
+from turbine_sym.linear.design import reference_rotor_differences
 from turbine_sym.linear.linearization import bode_data, pg_zero_crossing_gain, phase_compensation
 from turbine_sym.plant.steady_state import steady_rotor_speed
 from turbine_sym.plotting import plot_bode, plot_zero_map
@@ -76,6 +77,7 @@ def linearization(ctx: Context) -> dict:
             "cp_2d": opt.cp_2d,
             "note_2d": opt.note_2d,
             "published": dict(turbine.reference),
+            "published_rotor_differences": reference_rotor_differences(turbine, opt.K_star),
         },
         "flags": turbine.limits.flags(omega_star, power),
         "linearization": rows,
@@ -144,7 +146,6 @@ def _linearization_report(studies: Mapping[str, dict], meta: Mapping) -> list[st
         all(z[1] == 0 for z in r["zeros_Prhat"]) for r in rows if r["K_over_Kstar"] > 1
     )
     phase = s["phase_compensation_deg"]
-    published = opt["published"].get("region2_gain_hss_N_m_s2")
     lines = [
         f"Turbine {turbine['name']}, file `{turbine['origin'].rsplit('/', 1)[-1]}`: R = "
         f"{turbine['radius']:g} m, I = {turbine['inertia']:.6g} kg m^2 (rotor "
@@ -156,15 +157,7 @@ def _linearization_report(studies: Mapping[str, dict], meta: Mapping) -> list[st
         f"N m s^2 on the high-speed shaft (gearbox ratio {turbine['gearbox_ratio']:g}; "
         f"lambda* = {opt['lambda_star']:.5f}, Cp* = {opt['cp_star']:.5f}); "
         f"the steady-state power NLP gives {opt['K_star_nlp']:.6e} (relative difference "
-        f"{opt['K_star_relative_difference']:.1e})."
-        + (
-            f" The turbine file's reference region-2 gain (a controller's, ROSCO VS_Rgn2K or "
-            f"derived from it; its source is in the file) is {published:.6g} N m s^2 on the "
-            f"high-speed shaft, {published / opt['K_star_hss'] - 1:+.1%} from ours: it is "
-            "computed from the table's grid maximum, not the spline's."
-            if published is not None
-            else ""
-        ),
+        f"{opt['K_star_relative_difference']:.1e})." + _published_gain(opt),
         "",
         f"*Claim:* the zero of P_g(s) crosses the imaginary axis at K*. *Ours:* "
         f"{verdict(abs(crossing - 1) < 1e-9, meta)}: it crosses at K/K* = 1 "
@@ -183,6 +176,29 @@ def _linearization_report(studies: Mapping[str, dict], meta: Mapping) -> list[st
         lines += ["", "**Outside region 2 at K*:** " + "; ".join(s["flags"]) + "."]
     figures = [f"![]({n}.png)" for n in ("bode_pr_pg", "zero_map_pg", "bode_prhat") if n in studies]
     return [*lines, "", " ".join(figures)] if figures else lines
+
+
+def _published_gain(opt: Mapping) -> str:
+    """The turbine file's reference region-2 gain beside ours, explained only where it was
+    made for this rotor; else that it belongs to another one, and what differs."""
+    published = opt["published"].get("region2_gain_hss_N_m_s2")
+    if published is None:
+        return ""
+    said = (
+        " The turbine file's reference region-2 gain (a controller's, ROSCO VS_Rgn2K or "
+        f"derived from it; its source is in the file) is {published:.6g} N m s^2 on the "
+        "high-speed shaft"
+    )
+    differences = opt["published_rotor_differences"]
+    if differences:
+        return (
+            f"{said}, made for another rotor: {'; '.join(differences)}. It is not this "
+            "rotor's gain, and not compared with ours."
+        )
+    return (
+        f"{said}, {published / opt['K_star_hss'] - 1:+.1%} from ours: it is computed from the "
+        "table's grid maximum, not the spline's."
+    )
 
 
 STUDIES = [

@@ -3,6 +3,9 @@ study and report functions are called directly, so these tests take no simulatio
 
 from __future__ import annotations
 
+import dataclasses
+from pathlib import Path
+
 import pytest
 
 
@@ -85,3 +88,80 @@ def test_the_tracking_verdict_is_not_decided_for_a_run_that_stopped():
     text = "\n".join(_tracking_report({"degradation_tracking": {"scenarios": {"s": scenario}}}, {}))
     assert "Pr follows it to within 1%; not decided for Pg at psi = 0 deg" in text
     assert "left_cp_table" in text and "Pg (ends" not in text
+
+
+def _copy(tmp_path, name: str, table: str, old: str, new: str):
+    """A copy of a bundled turbine file with one number changed, beside its Cp table."""
+    from turbine_sym.plant.turbine_file import bundled_turbine_path
+
+    source = bundled_turbine_path(name)
+    text = source.read_text()
+    assert old in text
+    (tmp_path / "copy.toml").write_text(text.replace(old, new))
+    (tmp_path / table).write_bytes((source.parent / table).read_bytes())
+    return tmp_path / "copy.toml"
+
+
+def _linearization_section(turbine) -> str:
+    from analysis.context import Context
+    from analysis.linear_studies import _linearization_report, linearization
+
+    entry = linearization(Context(out=Path("unused"), turbine=turbine))
+    return "\n".join(_linearization_report({"linearization": entry}, {"paper_case": False}))
+
+
+def test_a_reference_gain_is_explained_only_on_the_rotor_it_was_made_for(tmp_path):
+    """A copy of a turbine file with another radius keeps its [reference] gain (ROSCO's
+    VS_Rgn2K for the original rotor): the report used to explain the difference from ours as
+    the grid maximum's; it must say the gain belongs to another rotor, and what differs."""
+    from turbine_sym import load_turbine
+
+    own = _linearization_section(load_turbine("nrel5mw"))
+    assert "from ours: it is computed from the table's grid maximum" in own
+    assert "another rotor" not in own
+    path = _copy(
+        tmp_path,
+        "nrel5mw",
+        "Cp_Ct_Cq.NREL5MW.txt",
+        "[rotor_radius_m]\nvalue = 63.0",
+        "[rotor_radius_m]\nvalue = 65.0",
+    )
+    copy = _linearization_section(load_turbine(path))
+    assert "grid maximum" not in copy and "from ours" not in copy
+    said = (
+        "2.10878e+06 N m s^2 on the high-speed shaft, made for another rotor: K* 1.99347e+06 "
+        "N m s^2 against this rotor's 2.33063e+06 N m s^2 (-14.47%). It is not this rotor's "
+        "gain, and not compared with ours."
+    )
+    assert said in copy
+
+
+def test_a_reference_gain_names_the_gearbox_it_was_made_for(tmp_path):
+    """The geared NREL 5-MW's VS_Rgn2K is on its 97:1 high-speed shaft: a copy with another
+    gearbox ratio has the same K* but not the same high-speed-shaft gain."""
+    from turbine_sym import build_model, load_turbine
+    from turbine_sym.cli import _optimum_data
+    from turbine_sym.linear.design import reference_rotor_differences
+
+    path = _copy(
+        tmp_path,
+        "nrel5mw_geared",
+        "Cp_Ct_Cq.NREL5MW.txt",
+        "# -, 1 for direct drive\nvalue = 97.0",
+        "# -, 1 for direct drive\nvalue = 90.0",
+    )
+    turbine = load_turbine(path)
+    model = build_model(turbine)
+    data, _ = _optimum_data(model, 8.0)
+    differences = reference_rotor_differences(turbine, data["K_star"])
+    assert differences == ["gearbox ratio 97 against this rotor's 90 (+7.78%)"]
+    assert "published_region2_gain_hss" not in data
+    assert data["published_region2_gain_hss_made_for"] == f"another rotor: {differences[0]}"
+    bundled = load_turbine("nrel5mw_geared")
+    assert _optimum_data(build_model(bundled), 8.0)[0]["published_region2_gain_hss"] == 2.31055
+    # A reference table that names no rotor is compared with none.
+    unnamed = dataclasses.replace(load_turbine("nrel5mw"), reference={})
+    assert reference_rotor_differences(unnamed, 1.0) == [
+        "it names no K*",
+        "it names no gearbox ratio",
+    ]

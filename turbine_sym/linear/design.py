@@ -21,6 +21,7 @@ with the design; it says which for each.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import ClassVar
 
@@ -32,6 +33,7 @@ from ..control.settings import ESCSettings
 from ..errors import ParameterError
 from ..native import serialised
 from ..plant.model import TurbineModel
+from ..plant.turbine import Turbine
 from ..validation import positive
 from .linearization import (
     batch_frequency_response,
@@ -43,11 +45,14 @@ from .linearization import (
 __all__ = [
     "AMPLITUDE_FRACTION",
     "DESIGN_TIME_CONSTANT",
+    "ROTOR_KEYS",
     "TUNING_MATCH",
     "ESCDesign",
     "design_esc",
     "published_tuning_applies",
+    "reference_rotor_differences",
     "resolve_settings",
+    "rotor_differences",
     "static_curvature",
 ]
 
@@ -247,8 +252,74 @@ def design_esc(
     )
 
 
-#: Relative agreement of K* and the shaft inertia with the rotor a published tuning names.
+#: Relative agreement of K*, the shaft inertia and the gearbox ratio with the rotor a published
+#: tuning or reference gain names.
 TUNING_MATCH = 1e-6
+
+#: The numbers by which a turbine file's published table names the rotor it was made for:
+#: key -> (words, unit).
+ROTOR_KEYS = {
+    "K_star": ("K*", " N m s^2"),
+    "inertia": ("shaft inertia", " kg m^2"),
+    "gearbox_ratio": ("gearbox ratio", ""),
+}
+
+
+def rotor_differences(named: Mapping[str, float], rotor: Mapping[str, float]) -> list[str]:
+    """How the rotor a published table was made for differs from this one.
+
+    A table of a turbine file (``[esc_tuning]``, ``[reference]``) names the rotor it was made
+    for by some of :data:`ROTOR_KEYS`; a copy of the file with another radius, Cp table or
+    gearbox keeps the table, and these numbers then tell it belongs to another rotor.
+
+    Parameters
+    ----------
+    named : mapping
+        The table (``Turbine.esc_tuning`` or ``Turbine.reference``).
+    rotor : mapping
+        This rotor's values of the keys to compare (keys of :data:`ROTOR_KEYS`).
+
+    Returns
+    -------
+    list of str
+        One phrase per key that differs by more than :data:`TUNING_MATCH` (relative) or that
+        the table does not name; empty where the table was made for this rotor.
+    """
+    found = []
+    for key, value in rotor.items():
+        words, unit = ROTOR_KEYS[key]
+        given = named.get(key)
+        if given is None:
+            found.append(f"it names no {words}")
+        elif abs(given - value) > TUNING_MATCH * abs(value):
+            found.append(
+                f"{words} {given:.6g}{unit} against this rotor's {value:.6g}{unit} "
+                f"({given / value - 1:+.2%})"
+            )
+    return found
+
+
+def reference_rotor_differences(turbine: Turbine, K_star: float) -> list[str]:
+    """How the rotor the turbine file's ``[reference]`` gains were made for differs from
+    this one: its K* and gearbox ratio (:func:`rotor_differences`; a gain on the high-speed
+    shaft depends on both). Empty: the reference gains are this rotor's, and may be
+    compared with ours.
+
+    Parameters
+    ----------
+    turbine : Turbine
+        The turbine (its ``reference`` table).
+    K_star : float
+        Optimal gain of the turbine (N m s^2).
+
+    Returns
+    -------
+    list of str
+        As :func:`rotor_differences`.
+    """
+    return rotor_differences(
+        turbine.reference, {"K_star": K_star, "gearbox_ratio": turbine.gearbox_ratio}
+    )
 
 
 def published_tuning_applies(model: TurbineModel, settings: ESCSettings, K_star: float) -> bool:
@@ -256,9 +327,9 @@ def published_tuning_applies(model: TurbineModel, settings: ESCSettings, K_star:
 
     A tuning is published for one rotor at one operating point: it applies only where the
     wind speed and the objective scale are the ones it names, the power is plain (not log),
-    and K* and the shaft inertia match the ones it names to :data:`TUNING_MATCH` (so a copy
-    of a turbine file with a changed radius or inertia is designed for, not given another
-    rotor's tuning).
+    and K* and the shaft inertia match the ones it names (:func:`rotor_differences`; so a
+    copy of a turbine file with a changed radius or inertia is designed for, not given
+    another rotor's tuning).
 
     Parameters
     ----------
@@ -275,18 +346,12 @@ def published_tuning_applies(model: TurbineModel, settings: ESCSettings, K_star:
         True where the tuning applies.
     """
     tuning = model.turbine.esc_tuning
-
-    def same(key: str, value: float) -> bool:
-        named = tuning.get(key)
-        return named is not None and abs(named - value) <= TUNING_MATCH * abs(value)
-
     return (
         "amplitude" in tuning
         and not settings.log_power
         and tuning.get("V") == settings.V
         and tuning.get("objective_scale") == settings.objective_scale
-        and same("K_star", K_star)
-        and same("inertia", model.turbine.inertia)
+        and not rotor_differences(tuning, {"K_star": K_star, "inertia": model.turbine.inertia})
     )
 
 

@@ -27,9 +27,11 @@ Optional tables of numbers: ``[esc_tuning]`` (ESC settings published for this tu
 with the ``V`` and ``objective_scale`` they were published for and the ``K_star`` and
 ``inertia`` of the rotor they were made for; they apply only where all four match, see
 :func:`~turbine_sym.linear.design.published_tuning_applies`) and ``[reference]`` (published
-values shown beside ours, never used in a computation). Unknown keys, missing keys, wrong types
-and values outside the physical range are a :class:`~turbine_sym.errors.TurbineFileError`
-naming the file, the line and the key.
+values shown beside ours, never used in a computation, with the ``K_star`` and
+``gearbox_ratio`` of the rotor they were made for: they are compared with ours only where both
+match, see :func:`~turbine_sym.linear.design.reference_rotor_differences`). Unknown keys,
+missing keys, wrong types and values outside the physical range are a
+:class:`~turbine_sym.errors.TurbineFileError` naming the file, the line and the key.
 """
 
 from __future__ import annotations
