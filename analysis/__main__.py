@@ -127,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
             selected = _selected(args.only, args.full, done)
             for study in selected:
                 start = time.perf_counter()
-                entry = study.run(ctx)
+                entry = ctx.entry(study.run)
                 raise_if_interrupted()  # a solver may have swallowed it: never save that entry
                 ctx.store.write_study(study.name, entry, study.group)
                 print(f"{study.name}: done in {time.perf_counter() - start:.1f} s", flush=True)

@@ -4,6 +4,7 @@ the saved runs and the summary."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -13,8 +14,10 @@ import matplotlib
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt
+import numpy as np
 
 from turbine_sym import (
+    ConvergencePrediction,
     ESCResult,
     ESCSettings,
     OperatingPoint,
@@ -28,6 +31,7 @@ from turbine_sym import (
 )
 from turbine_sym.io import atomic_write
 from turbine_sym.linear.design import published_tuning_applies
+from turbine_sym.plant.steady_state import steady_states
 from turbine_sym.simulation.cache import RunCache
 
 from .store import SummaryStore
@@ -66,6 +70,8 @@ class Context:
     out: Path
     turbine: Turbine
     op: OperatingPoint = field(default_factory=OperatingPoint)
+    #: (rotor speeds, powers) the study being run rests on (:meth:`entry`).
+    _states: list = field(default_factory=list, init=False, repr=False)
 
     @cached_property
     def model(self) -> TurbineModel:
@@ -120,8 +126,59 @@ class Context:
         return ESCSettings(V=op.V, pitch_deg=op.pitch_deg, Td=op.Td, Kd=op.Kd, **fields)
 
     def run(self, label: str, settings: ESCSettings) -> ESCResult:
-        """The saved run with exactly these settings, or a new one (saved when it finishes)."""
-        return self.runs.get_or_run(self.model, settings, self.K_star, label)
+        """The saved run with exactly these settings, or a new one (saved when it finishes);
+        the study being run rests on its states (:meth:`entry`)."""
+        result = self.runs.get_or_run(self.model, settings, self.K_star, label)
+        self._states.append((result.omega, result.P_g))
+        return result
+
+    def entry(self, run: Callable[[Context], dict]) -> dict:
+        """The summary entry ``run(self)`` returns, with the region-2 flags of every state
+        it rests on: its runs (:meth:`run`) and the steady states it names
+        (:meth:`rests_on`, :meth:`rests_on_prediction`, :meth:`rests_on_entry`).
+
+        ``flags``: the turbine's :meth:`~turbine_sym.plant.turbine.RegionLimits.flags` of
+        them all at once (one sentence per limit, naming the most extreme state);
+        ``region2_extremes``: the slowest and fastest rotor speed (rad/s) and the highest
+        power (W) among them (None: the study rests on no state), which a study resting on
+        other studies' entries merges.
+        """
+        self._states = []
+        entry = run(self)
+        states, self._states = self._states, []
+        omega = np.concatenate([np.ravel(w) for w, _ in states] or [np.array([])])
+        power = np.concatenate([np.ravel(p) for _, p in states] or [np.array([])])
+        omega, power = omega[np.isfinite(omega)], power[np.isfinite(power)]
+        if not omega.size or not power.size:
+            return {**entry, "flags": [], "region2_extremes": None}
+        return {
+            **entry,
+            "flags": self.turbine.limits.flags(omega, power),
+            "region2_extremes": {
+                "rotor_speed_rad_s": [float(omega.min()), float(omega.max())],
+                "peak_power_W": float(power.max()),
+            },
+        }
+
+    def rests_on(self, K: float | np.ndarray, V: float, model: TurbineModel | None = None):
+        """The study being run rests on the steady states of the gains ``K`` at wind speed
+        ``V`` (on ``model``, the context's by default)."""
+        model = self.model if model is None else model
+        self._states.append(steady_states(model, K, V, self.op.pitch(self.turbine)))
+
+    def rests_on_prediction(
+        self, prediction: ConvergencePrediction, model: TurbineModel | None = None
+    ) -> None:
+        """The study being run rests on an averaged prediction: the steady states its
+        region-2 flags check (``ConvergencePrediction.region_gains``)."""
+        self.rests_on(prediction.region_gains, prediction.settings.V, model)
+
+    def rests_on_entry(self, entry: dict) -> None:
+        """The study being run rests on another study's entry (its ``region2_extremes``)."""
+        extremes = entry.get("region2_extremes")
+        if extremes is not None:
+            speeds = np.array(extremes["rotor_speed_rad_s"])
+            self._states.append((speeds, np.full(2, extremes["peak_power_W"])))
 
     def label(self) -> str:
         """``<turbine>, V = <V> m/s``, for figure titles."""

@@ -31,7 +31,9 @@ def k_inf(ctx: Context) -> dict:
         for wd in TABLE_OMEGA_D:
             for psi in TABLE_PSI_DEG:
                 settings = ctx.settings(objective=objective, omega_d=wd, psi_deg=psi)
-                rows.append(predict_convergence(ctx.model, settings, K_star=ctx.K_star).summary())
+                prediction = predict_convergence(ctx.model, settings, K_star=ctx.K_star)
+                ctx.rests_on_prediction(prediction)
+                rows.append(prediction.summary())
     best = {
         objective: {
             str(wd): best_phase(
@@ -93,6 +95,11 @@ def convergence_maps(ctx: Context) -> dict:
         ]
         _, mesh = plot_convergence_map(cmap, ax=ax, points=points, legend=False, colorbar=False)
         runaway[objective] = float(np.mean(np.isnan(cmap.K_inf_over_Kstar)))
+        # From K_tilde(0) to the equilibria: the gains the averaged flow passes through.
+        reached = cmap.K_inf_over_Kstar[np.isfinite(cmap.K_inf_over_Kstar)]
+        start = ctx.settings().K_tilde0_over_Kstar
+        bounds = [reached.min(initial=start), reached.max(initial=start)]
+        ctx.rests_on(ctx.K_star * np.array(bounds), ctx.op.V)
     for ax in axes[1:]:
         ax.set_ylabel("")
     figure.colorbar(mesh, ax=axes, extend="both", pad=0.01).set_label(
@@ -115,6 +122,8 @@ def validation(ctx: Context) -> dict:
     studies = ctx.store.studies()
     rows = []
     for name in ESC_STUDIES:
+        if name in studies:
+            ctx.rests_on_entry(studies[name])
         for run in studies.get(name, {}).get("runs", []):
             predicted = run["predicted_K_at_horizon_over_Kstar"]
             rows.append(

@@ -277,6 +277,7 @@ def degradation_tracking(ctx: Context) -> dict:
                 settings[objective].replace(K_tilde0_over_Kstar=ctx.K_star / K_final),
                 K_star=K_final,
             )
+            ctx.rests_on_prediction(prediction, final)
             end = np.interp(scenario.end, result.t, result.K_tilde)
             runs.append(
                 {

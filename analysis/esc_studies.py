@@ -81,6 +81,7 @@ ESC_STUDIES: dict[str, tuple[str, tuple[RunSpec, ...]]] = {
 def run_entry(ctx: Context, study: str, result: ESCResult) -> dict:
     """The summary entry of one run: the run's summary and its averaged prediction."""
     prediction = predict_convergence(ctx.model, result.settings, K_star=ctx.K_star)
+    ctx.rests_on_prediction(prediction)
     return {
         "study": study,
         **result.summary(),
@@ -150,9 +151,6 @@ def run_table(entry: Mapping) -> list[str]:
         else:
             text = "; ".join(f"{k} {v}" for k, v in said.items())
         lines += ["", f"Amplitude and kappa: {text}."]
-    flags = sorted({f for r in entry["runs"] for f in r["flags"]})
-    if flags:
-        lines += ["", "Validity flags: " + "; ".join(flags) + "."]
     return lines
 
 

@@ -26,6 +26,7 @@ def linearization(ctx: Context) -> dict:
     """K* by two routes, A, B, C, D at the five gains vs closed forms, zero crossing, phases."""
     turbine, model, opt, op = ctx.turbine, ctx.model, ctx.optimum, ctx.op
     gains = ctx.K_star * np.array(GAIN_RATIOS)
+    ctx.rests_on(gains, op.V)
     rows = []
     for plant, aug in zip(
         linearize(model, gains, op), linearize(model, gains, op, objective="Prhat"), strict=True
@@ -79,7 +80,6 @@ def linearization(ctx: Context) -> dict:
             "published": dict(turbine.reference),
             "published_rotor_differences": reference_rotor_differences(turbine, opt.K_star),
         },
-        "flags": turbine.limits.flags(omega_star, power),
         "linearization": rows,
         "zero_crossing_K_over_Kstar": crossing / ctx.K_star,
         "phase_compensation_deg": phases,
@@ -87,7 +87,9 @@ def linearization(ctx: Context) -> dict:
 
 
 def _bode_lins(ctx: Context, objective: str | None = None):
-    return linearize(ctx.model, ctx.K_star * np.array(GAIN_RATIOS), ctx.op, objective=objective)
+    gains = ctx.K_star * np.array(GAIN_RATIOS)
+    ctx.rests_on(gains, ctx.op.V)
+    return linearize(ctx.model, gains, ctx.op, objective=objective)
 
 
 def bode_pr_pg(ctx: Context) -> dict:
@@ -106,6 +108,7 @@ def bode_pr_pg(ctx: Context) -> dict:
 def zero_map_pg(ctx: Context) -> dict:
     """Zero of P_g(s) for K from 0.96 to 1.04 K* (paper Fig. 6): it crosses 0 at K*."""
     ratios = np.linspace(GAIN_RATIOS[0], GAIN_RATIOS[-1], 41)
+    ctx.rests_on(ctx.K_star * ratios, ctx.op.V)
     lins = linearize(ctx.model, ctx.K_star * ratios, ctx.op)
     zeros = np.array([pg_zero(lin) for lin in lins])
     poles = np.array([lin.A[0, 0] for lin in lins])
@@ -172,8 +175,6 @@ def _linearization_report(studies: Mapping[str, dict], meta: Mapping) -> list[st
         f"{phase['Pr']['0.1']:.2f} deg at wd = 0.1 rad/s (paper: -23 in its case) and "
         f"{phase['Pr']['0.01']:.2f} deg at 0.01.",
     ]
-    if s["flags"]:
-        lines += ["", "**Outside region 2 at K*:** " + "; ".join(s["flags"]) + "."]
     figures = [f"![]({n}.png)" for n in ("bode_pr_pg", "zero_map_pg", "bode_prhat") if n in studies]
     return [*lines, "", " ".join(figures)] if figures else lines
 

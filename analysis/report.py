@@ -2,7 +2,9 @@
 
 The sections come from the studies' own ``report`` functions (pure functions of the summary);
 a section whose study has not run in this folder says so, and how to run it, instead of a
-verdict drawn from missing numbers.
+verdict drawn from missing numbers. A section whose entry rests on states outside region 2
+says so first, once (its entry's ``flags``); a flag that several sections share is said once
+at the top of the report, with the sections it applies to, and each of them points to it.
 """
 
 from __future__ import annotations
@@ -41,16 +43,52 @@ def render(studies: Sequence[Study], summary: Mapping, rerun: str = "") -> str:
         ),
         "",
     ]
-    for study in studies:
-        if study.report is None:
-            continue
+    sections = [s for s in studies if s.report is not None]
+    shared, section_flags = region2_warnings(sections, entries)
+    if shared:
+        out += [
+            "**Outside region 2.** Warnings that apply to several sections, said once here "
+            "(each section names those that apply to it):",
+            "",
+            *(
+                f"- W{i}: {flag}. Applies to: {'; '.join(where)}."
+                for i, (flag, where) in enumerate(shared.items(), 1)
+            ),
+            "",
+        ]
+    numbers = {flag: i for i, flag in enumerate(shared, 1)}
+    for study in sections:
         out += [f"## {study.title}", ""]
         if study.name not in entries:
             command = " ".join(["python -m analysis --only", study.name, rerun]).strip()
             out += [f"Not run. Run it with `{command}`.", ""]
             continue
+        flags = section_flags[study.name]
+        if flags:
+            own = [f for f in flags if f not in numbers]
+            said = [f"W{numbers[f]}" for f in flags if f in numbers]
+            parts = [*own, *([f"{', '.join(said)} above"] if said else [])]
+            out += [
+                "**Outside region 2:** the numbers below rest on states outside it: "
+                + "; ".join(parts)
+                + ".",
+                "",
+            ]
         out += [*study.report(entries, meta), ""]
     return "\n".join(out)
+
+
+def region2_warnings(
+    sections: Sequence[Study], entries: Mapping[str, Mapping]
+) -> tuple[dict[str, list[str]], dict[str, list[str]]]:
+    """The region-2 flags of each section (its entry's ``flags``), and those that several
+    sections share: flag -> the titles of the sections it applies to, to be said once."""
+    section_flags = {s.name: list(entries.get(s.name, {}).get("flags", [])) for s in sections}
+    where: dict[str, list[str]] = {}
+    for study in sections:
+        for flag in section_flags[study.name]:
+            where.setdefault(flag, []).append(study.title)
+    return {f: titles for f, titles in where.items() if len(titles) > 1}, section_flags
 
 
 def write_report(ctx: Context, studies: Sequence[Study]) -> dict:

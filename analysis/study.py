@@ -27,7 +27,10 @@ class Study:
     title : str
         Section title in the report (with the paper figure or section it reproduces).
     run : callable
-        ``(ctx) -> entry``: computes, saves figures, returns a JSON-ready entry.
+        ``(ctx) -> entry``: computes, saves figures, returns a JSON-ready entry; the
+        pipeline runs it through :meth:`~analysis.context.Context.entry`, which adds the
+        region-2 ``flags`` of every state it rests on (its runs, and the steady states it
+        names with ``ctx.rests_on...``).
     needs : tuple of str
         Studies whose entries ``run`` reads; ``--only`` runs them first when missing.
     report : callable or None

@@ -146,6 +146,8 @@ def turbulence(ctx: Context) -> dict:
     predictions = {
         o: predict_convergence(ctx.model, s, K_star=ctx.K_star) for o, s in tuned.items()
     }
+    for prediction in predictions.values():
+        ctx.rests_on_prediction(prediction)
     horizon, t_on = tuned["Pr"].horizon, tuned["Pr"].t_on
     cases, shown = {}, {}
     for intensity in INTENSITIES:
@@ -437,6 +439,7 @@ def td_tradeoff(ctx: Context) -> dict:
         # The backward-Euler estimator at Ts lags as a continuous one of Td + Ts / 2.
         effective = base.replace(Td=Td + SAMPLE_PERIOD / 2)
         p = predict_convergence(ctx.model, effective, K_star=ctx.K_star)
+        ctx.rests_on_prediction(p)
         predicted.append(
             {
                 "Td": Td,
@@ -637,6 +640,7 @@ def log_power(ctx: Context) -> dict:
     for V in LOG_SPEEDS:
         op = OperatingPoint(V=V, pitch_deg=ctx.op.pitch_deg, Td=ctx.op.Td, Kd=ctx.op.Kd)
         lin = linearize(ctx.model, [ctx.K_star], op)[0]
+        ctx.rests_on(ctx.K_star, V)
         rotor[f"{V:g}"] = {
             "pole_rad_s": float(lin.A[0, 0]),
             "time_constant_s": float(-1 / lin.A[0, 0]),
@@ -654,6 +658,7 @@ def log_power(ctx: Context) -> dict:
                 run = ctx.run(f"log_power_{o}{'_log' if s.log_power else ''}_V{V:g}", s)
                 t, mean = run.period_mean(run.K_tilde)
                 prediction = predict_convergence(ctx.model, s, K_star=ctx.K_star)
+                ctx.rests_on_prediction(prediction)
                 rows.append(
                     {
                         "objective": o,

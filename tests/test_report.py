@@ -165,3 +165,96 @@ def test_a_reference_gain_names_the_gearbox_it_was_made_for(tmp_path):
         "it names no K*",
         "it names no gearbox ratio",
     ]
+
+
+def test_a_study_at_a_wind_speed_outside_region_2_carries_its_flags(tmp_path):
+    """The convergence prediction at 3.5 m/s rests on rotor speeds below the NREL 5-MW's
+    minimum; its section used to say nothing of it (only the ESC-run sections did)."""
+    from analysis.context import Context
+    from analysis.convergence_studies import STUDIES, k_inf
+    from analysis.report import render
+    from turbine_sym import OperatingPoint, load_turbine
+
+    ctx = Context(out=tmp_path, turbine=load_turbine("nrel5mw"), op=OperatingPoint(V=3.5))
+    entry = ctx.entry(k_inf)
+    assert len(entry["flags"]) == 1 and "below the minimum 6.9 rpm" in entry["flags"][0]
+    low, high = entry["region2_extremes"]["rotor_speed_rad_s"]
+    assert 0 < low < high
+    study = next(s for s in STUDIES if s.name == "k_inf")
+    meta = {"turbine": "NREL 5-MW", "V": 3.5, "version": "x", "turbine_origin": "f.toml"}
+    report = render([study], {"meta": meta, "studies": {"k_inf": entry}, "beyond": {}})
+    section = report.split(f"## {study.title}")[1]
+    assert section.count("below the minimum 6.9 rpm") == 1
+    assert section.lstrip().startswith("**Outside region 2:** the numbers below rest on")
+
+
+def test_a_study_resting_on_several_runs_says_each_limit_once(tmp_path):
+    """A study's flags are those of all its states at once: one sentence per limit with the
+    most extreme state, not one per run (the IEA 15-MW report repeated one warning up to 7
+    times per section); entries of other studies merge the same way."""
+    from analysis.context import Context
+    from turbine_sym import load_turbine
+
+    ctx = Context(out=tmp_path, turbine=load_turbine("bar10"))
+
+    def study(c: Context) -> dict:
+        for V in (9.0, 9.5, 10.0):  # above BAR_10's rated rotor speed at K*
+            c.rests_on(c.K_star, V)
+        return {"runs": []}
+
+    entry = ctx.entry(study)
+    assert entry["flags"] == [  # at 10 m/s, the fastest and most powerful of the three
+        "rotor speed 9.04 rpm is above the rated 7.88 rpm (above region 2)",
+        "power 9.28 MW is above the rated 5 MW",
+    ]
+    one = ctx.entry(lambda c: (c.rests_on(c.K_star, 9.0), {})[1])
+    merged = ctx.entry(lambda c: (c.rests_on_entry(one), c.rests_on_entry(entry), {})[2])
+    assert merged["flags"] == entry["flags"] != one["flags"]
+    assert ctx.entry(lambda c: {})["flags"] == []  # rests on no state: nothing flagged
+
+
+def _section(name: str, title: str, flags: list[str]):
+    from analysis.study import Study
+
+    return Study(name, title, run=lambda ctx: {}, report=lambda studies, meta: ["text"]), {
+        "flags": flags
+    }
+
+
+def test_a_warning_shared_by_sections_is_said_once_with_where_it_applies():
+    from analysis.report import render
+
+    shared = "power 12 MW is above the rated 10 MW"
+    own = "rotor speed 8.5 rpm is above the rated 7.88 rpm (above region 2)"
+    made = [
+        _section("a", "Section A", [shared]),
+        _section("b", "Section B", [own, shared]),
+        _section("c", "Section C", []),
+    ]
+    meta = {"turbine": "T", "V": 9.0, "version": "x", "turbine_origin": "f.toml"}
+    summary = {"meta": meta, "studies": {s.name: e for s, e in made}, "beyond": {}}
+    report = render([s for s, _ in made], summary)
+    assert report.count(shared) == 1 and report.count(own) == 1
+    assert f"- W1: {shared}. Applies to: Section A; Section B." in report
+    a, b, c = (report.split(f"## Section {x}")[1].split("## ")[0] for x in "ABC")
+    assert "**Outside region 2:** the numbers below rest on states outside it: W1 above." in a
+    assert f"outside it: {own}; W1 above." in b
+    assert "Outside region 2" not in c
+
+
+def test_a_study_carries_the_flags_of_its_runs(tmp_path):
+    """BAR_10's log-power section rested on runs above rated power without saying so: every
+    run a study takes from the context enters its entry's flags."""
+    from analysis.context import Context
+    from turbine_sym import OperatingPoint, load_turbine
+
+    ctx = Context(out=tmp_path, turbine=load_turbine("bar10"), op=OperatingPoint(V=10.0))
+
+    def study(c: Context) -> dict:
+        run = c.run("short", c.settings(horizon=200.0, t_on=100.0, method="fast"))
+        return {"status": run.status}
+
+    entry = ctx.entry(study)
+    assert entry["status"] == "ok"
+    assert any("above the rated 5 MW" in f for f in entry["flags"])
+    assert any("above the rated 7.88 rpm" in f for f in entry["flags"])

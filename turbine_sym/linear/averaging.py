@@ -259,6 +259,18 @@ class ConvergencePrediction:
         return flags + list(self.region_flags)
 
     @property
+    def region_gains(self) -> np.ndarray:
+        """The gains (N m s^2) whose steady states ``region_flags`` checks.
+
+        Returns
+        -------
+        numpy.ndarray
+            The lowest and highest gain of the averaged trajectory, and K* if it passes
+            there.
+        """
+        return _region_gains(self.K_star, self.K_tilde_over_Kstar)
+
+    @property
     def time_constant(self) -> float:
         """Time constant (s) at the equilibrium reached (NaN: runaway)."""
         if math.isnan(self.reached) or not self.stable.size:
@@ -434,13 +446,18 @@ def predict_convergence(
 def _region_flags(
     model: TurbineModel, settings: ESCSettings, K_star: float, trajectory: np.ndarray
 ) -> tuple[str, ...]:
-    """Region-2 flags of the steady states the averaged gain passes through: its lowest and
-    highest gains (the steady rotor speed falls as the gain grows) and K* if it passes there
-    (the steady power peaks at K*)."""
-    low, high = float(np.min(trajectory)), float(np.max(trajectory))
-    ratios = [low, high, *([1.0] if low <= 1.0 <= high else [])]
+    """Region-2 flags of the steady states the averaged gain passes through
+    (:func:`_region_gains`)."""
     pitch = settings.operating_point.pitch(model.turbine)
-    return tuple(region2_flags(model, K_star * np.array(ratios), settings.V, pitch))
+    return tuple(region2_flags(model, _region_gains(K_star, trajectory), settings.V, pitch))
+
+
+def _region_gains(K_star: float, trajectory: np.ndarray) -> np.ndarray:
+    """The gains (N m s^2) whose steady states bound those the averaged gain passes through:
+    its lowest and highest (the steady rotor speed falls as the gain grows) and K* if it
+    passes there (the steady power peaks at K*)."""
+    low, high = float(np.min(trajectory)), float(np.max(trajectory))
+    return K_star * np.array([low, high, *([1.0] if low <= 1.0 <= high else [])])
 
 
 def _averaged_trajectory(

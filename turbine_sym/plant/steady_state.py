@@ -10,7 +10,13 @@ from ..validation import finite_array, positive
 from .equations import CASADI, steady_gain
 from .model import TurbineModel, rotor_constants
 
-__all__ = ["gain_of_tsr", "largest_steady_gain", "region2_flags", "steady_rotor_speed"]
+__all__ = [
+    "gain_of_tsr",
+    "largest_steady_gain",
+    "region2_flags",
+    "steady_rotor_speed",
+    "steady_states",
+]
 
 _BRACKET_POINTS = 2001
 
@@ -210,13 +216,50 @@ def region2_flags(
     NoSteadyStateError
         If a gain has no steady state (as :func:`steady_rotor_speed`).
     """
+    return model.turbine.limits.flags(*steady_states(model, K, V, pitch, omega=omega))
+
+
+def steady_states(
+    model: TurbineModel,
+    K: float | np.ndarray,
+    V: float,
+    pitch: float | None = None,
+    *,
+    omega: float | np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The steady rotor speeds and generator powers of the gains ``K``: what
+    :func:`region2_flags` checks against the turbine's limits.
+
+    Parameters
+    ----------
+    model : TurbineModel
+        The symbolic model.
+    K : float or array_like
+        Torque gain(s) (N m s^2), > 0.
+    V : float
+        Wind speed (m/s), > 0.
+    pitch : float, optional
+        Pitch angle (rad); the turbine's fine pitch by default.
+    omega : float or array_like, optional
+        The steady rotor speeds of ``K`` if already known (rad/s).
+
+    Returns
+    -------
+    omega, power : numpy.ndarray
+        Rotor speeds (rad/s) and generator powers (W), one per gain.
+
+    Raises
+    ------
+    NoSteadyStateError
+        If a gain has no steady state (as :func:`steady_rotor_speed`).
+    """
     gains = np.atleast_1d(finite_array("K", K)).ravel()
     pitch = model.turbine.fine_pitch if pitch is None else float(pitch)
     if omega is None:
         omega = steady_rotor_speed(model, gains, V, pitch)
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     power = model.power_outputs.map(gains.size)(omega, gains, V, pitch)[1]
-    return model.turbine.limits.flags(omega, np.asarray(power))
+    return omega, np.asarray(power, dtype=float).ravel()
 
 
 def _speeds(winds: np.ndarray) -> str:
