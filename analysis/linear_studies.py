@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from turbine_sym import closed_form, linearize, max_relative_difference, pg_zero
+from turbine_sym.linear.design import reference_rotor_differences
 from turbine_sym.linear.linearization import bode_data, pg_zero_crossing_gain, phase_compensation
 from turbine_sym.plant.steady_state import steady_rotor_speed
 from turbine_sym.plotting import plot_bode, plot_zero_map
@@ -25,6 +26,7 @@ def linearization(ctx: Context) -> dict:
     """K* by two routes, A, B, C, D at the five gains vs closed forms, zero crossing, phases."""
     turbine, model, opt, op = ctx.turbine, ctx.model, ctx.optimum, ctx.op
     gains = ctx.K_star * np.array(GAIN_RATIOS)
+    ctx.rests_on(gains, op.V)
     rows = []
     for plant, aug in zip(
         linearize(model, gains, op), linearize(model, gains, op, objective="Prhat"), strict=True
@@ -76,8 +78,8 @@ def linearization(ctx: Context) -> dict:
             "cp_2d": opt.cp_2d,
             "note_2d": opt.note_2d,
             "published": dict(turbine.reference),
+            "published_rotor_differences": reference_rotor_differences(turbine, opt.K_star),
         },
-        "flags": turbine.limits.flags(omega_star, power),
         "linearization": rows,
         "zero_crossing_K_over_Kstar": crossing / ctx.K_star,
         "phase_compensation_deg": phases,
@@ -85,7 +87,9 @@ def linearization(ctx: Context) -> dict:
 
 
 def _bode_lins(ctx: Context, objective: str | None = None):
-    return linearize(ctx.model, ctx.K_star * np.array(GAIN_RATIOS), ctx.op, objective=objective)
+    gains = ctx.K_star * np.array(GAIN_RATIOS)
+    ctx.rests_on(gains, ctx.op.V)
+    return linearize(ctx.model, gains, ctx.op, objective=objective)
 
 
 def bode_pr_pg(ctx: Context) -> dict:
@@ -104,6 +108,7 @@ def bode_pr_pg(ctx: Context) -> dict:
 def zero_map_pg(ctx: Context) -> dict:
     """Zero of P_g(s) for K from 0.96 to 1.04 K* (paper Fig. 6): it crosses 0 at K*."""
     ratios = np.linspace(GAIN_RATIOS[0], GAIN_RATIOS[-1], 41)
+    ctx.rests_on(ctx.K_star * ratios, ctx.op.V)
     lins = linearize(ctx.model, ctx.K_star * ratios, ctx.op)
     zeros = np.array([pg_zero(lin) for lin in lins])
     poles = np.array([lin.A[0, 0] for lin in lins])
@@ -144,7 +149,6 @@ def _linearization_report(studies: Mapping[str, dict], meta: Mapping) -> list[st
         all(z[1] == 0 for z in r["zeros_Prhat"]) for r in rows if r["K_over_Kstar"] > 1
     )
     phase = s["phase_compensation_deg"]
-    published = opt["published"].get("region2_gain_hss_N_m_s2")
     lines = [
         f"Turbine {turbine['name']}, file `{turbine['origin'].rsplit('/', 1)[-1]}`: R = "
         f"{turbine['radius']:g} m, I = {turbine['inertia']:.6g} kg m^2 (rotor "
@@ -156,15 +160,7 @@ def _linearization_report(studies: Mapping[str, dict], meta: Mapping) -> list[st
         f"N m s^2 on the high-speed shaft (gearbox ratio {turbine['gearbox_ratio']:g}; "
         f"lambda* = {opt['lambda_star']:.5f}, Cp* = {opt['cp_star']:.5f}); "
         f"the steady-state power NLP gives {opt['K_star_nlp']:.6e} (relative difference "
-        f"{opt['K_star_relative_difference']:.1e})."
-        + (
-            f" The turbine file's reference region-2 gain (a controller's, ROSCO VS_Rgn2K or "
-            f"derived from it; its source is in the file) is {published:.6g} N m s^2 on the "
-            f"high-speed shaft, {published / opt['K_star_hss'] - 1:+.1%} from ours: it is "
-            "computed from the table's grid maximum, not the spline's."
-            if published is not None
-            else ""
-        ),
+        f"{opt['K_star_relative_difference']:.1e})." + _published_gain(opt),
         "",
         f"*Claim:* the zero of P_g(s) crosses the imaginary axis at K*. *Ours:* "
         f"{verdict(abs(crossing - 1) < 1e-9, meta)}: it crosses at K/K* = 1 "
@@ -179,10 +175,31 @@ def _linearization_report(studies: Mapping[str, dict], meta: Mapping) -> list[st
         f"{phase['Pr']['0.1']:.2f} deg at wd = 0.1 rad/s (paper: -23 in its case) and "
         f"{phase['Pr']['0.01']:.2f} deg at 0.01.",
     ]
-    if s["flags"]:
-        lines += ["", "**Outside region 2 at K*:** " + "; ".join(s["flags"]) + "."]
     figures = [f"![]({n}.png)" for n in ("bode_pr_pg", "zero_map_pg", "bode_prhat") if n in studies]
     return [*lines, "", " ".join(figures)] if figures else lines
+
+
+def _published_gain(opt: Mapping) -> str:
+    """The turbine file's reference region-2 gain beside ours, explained only where it was
+    made for this rotor; else that it belongs to another one, and what differs."""
+    published = opt["published"].get("region2_gain_hss_N_m_s2")
+    if published is None:
+        return ""
+    said = (
+        " The turbine file's reference region-2 gain (a controller's, ROSCO VS_Rgn2K or "
+        f"derived from it; its source is in the file) is {published:.6g} N m s^2 on the "
+        "high-speed shaft"
+    )
+    differences = opt["published_rotor_differences"]
+    if differences:
+        return (
+            f"{said}, made for another rotor: {'; '.join(differences)}. It is not this "
+            "rotor's gain, and not compared with ours."
+        )
+    return (
+        f"{said}, {published / opt['K_star_hss'] - 1:+.1%} from ours: it is computed from the "
+        "table's grid maximum, not the spline's."
+    )
 
 
 STUDIES = [

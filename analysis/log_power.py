@@ -62,6 +62,7 @@ def log_power(ctx: Context) -> dict:
     for V in LOG_SPEEDS:
         op = OperatingPoint(V=V, pitch_deg=ctx.op.pitch_deg, Td=ctx.op.Td, Kd=ctx.op.Kd)
         lin = linearize(ctx.model, [ctx.K_star], op)[0]
+        ctx.rests_on(ctx.K_star, V)
         rotor[f"{V:g}"] = {
             "pole_rad_s": float(lin.A[0, 0]),
             "time_constant_s": float(-1 / lin.A[0, 0]),
@@ -79,6 +80,7 @@ def log_power(ctx: Context) -> dict:
                 run = ctx.run(f"log_power_{o}{'_log' if s.log_power else ''}_V{V:g}", s)
                 t, mean = run.period_mean(run.K_tilde)
                 prediction = predict_convergence(ctx.model, s, K_star=ctx.K_star)
+                ctx.rests_on_prediction(prediction)
                 rows.append(
                     {
                         "objective": o,

@@ -57,6 +57,7 @@ def td_tradeoff(ctx: Context) -> dict:
         # The backward-Euler estimator at Ts lags as a continuous one of Td + Ts / 2.
         effective = base.replace(Td=Td + SAMPLE_PERIOD / 2)
         p = predict_convergence(ctx.model, effective, K_star=ctx.K_star)
+        ctx.rests_on_prediction(p)
         predicted.append(
             {
                 "Td": Td,

@@ -107,6 +107,8 @@ def turbulence(ctx: Context) -> dict:
     predictions = {
         o: predict_convergence(ctx.model, s, K_star=ctx.K_star) for o, s in tuned.items()
     }
+    for prediction in predictions.values():
+        ctx.rests_on_prediction(prediction)
     horizon, t_on = tuned["Pr"].horizon, tuned["Pr"].t_on
     cases, shown = {}, {}
     for intensity in INTENSITIES:
