@@ -42,7 +42,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.signal import lfilter
 
 from ..errors import ParameterError, ParameterTypeError, UnknownNameError
 from ..registry import Registry
@@ -390,6 +389,8 @@ def _lowpass(values, std, dt, normal, state):
 
 def _ar1(a: float, std: float, normal: np.ndarray, previous: float):
     """``x[k] = a x[k-1] + std sqrt(1 - a^2) e[k]`` from ``x[-1] = previous``."""
+    from scipy.signal import lfilter
+
     if not normal.size:
         return normal, previous
     x, _ = lfilter([std * math.sqrt(1 - a * a)], [1.0, -a], normal, zi=[a * previous])

@@ -23,7 +23,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..control.settings import ESCSettings
 from ..errors import ParameterError
@@ -184,6 +183,8 @@ def wind_averaged_equilibrium(
     numpy.ndarray
         One gain per climate (N m s^2), NaN where none was found.
     """
+    from scipy.interpolate import CubicSpline
+
     K_near = positive("K_near", K_near)
     pitch = settings.operating_point.pitch(model.turbine)
     high = min(1 + span, STEADY_MARGIN * largest_steady_gain(model, pitch) / K_near)

@@ -18,9 +18,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.interpolate import CubicSpline
-from scipy.optimize import brentq
 
 from ..control.controller import AveragedMap, get_controller
 from ..control.dither_demodulation import require_dither_demodulation
@@ -383,6 +380,8 @@ def predict_convergence(
         The stable and unstable equilibria, their time constants, the one reached from
         ``K_tilde(0)`` and the averaged trajectory.
     """
+    from scipy.optimize import brentq
+
     K_star = positive("K_star", K_star)
     averaged = averaged_map(settings)
     settings, origin = resolve_settings(model, settings, K_star=K_star)
@@ -451,6 +450,9 @@ def _averaged_trajectory(
     ``rate`` (1/s) is known on the grid ``ratio`` and interpolated with a cubic spline; the
     integration (scipy's adaptive RK45, tolerance 1e-10) stops where the gain leaves the grid.
     """
+    from scipy.integrate import solve_ivp
+    from scipy.interpolate import CubicSpline
+
     flow = CubicSpline(ratio, rate)
     low, high = ratio[0], ratio[-1]
 

@@ -12,10 +12,9 @@ of the high-pass filter and plant at the dither frequency.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
-from scipy.optimize import brentq
 
 from ..control.objective_system import objective_system
 from ..control.settings import ESCSettings
@@ -25,6 +24,9 @@ from ..plant.model import TurbineModel
 from ..plant.operating_point import OperatingPoint
 from ..plant.steady_state import region2_flags, steady_rotor_speed
 from ..validation import finite_array
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = [
     "BELOW_OPTIMUM",
@@ -102,6 +104,8 @@ class Linearization:
         control.StateSpace
             Input ``K``, the outputs and states named as in ``outputs`` and ``states``.
         """
+        import control
+
         return control.ss(
             self.A,
             self.B,
@@ -133,6 +137,8 @@ class Linearization:
         UnknownNameError
             If there is no output of that name.
         """
+        import control
+
         single = self.output(output) if output is not None else self
         if len(single.outputs) != 1:
             raise ParameterError(
@@ -414,6 +420,7 @@ def pg_zero_crossing_gain(
     ValueError
         If the zero has the same sign at both ends of ``bracket`` (from scipy's ``brentq``).
     """
+    from scipy.optimize import brentq
 
     def zero_at(gain: float) -> float:
         return pg_zero(linearize(model, gain, op)[0])

@@ -24,7 +24,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.signal import welch
 
 from ..errors import ParameterError
 from .averaging import ConvergencePrediction
@@ -61,6 +60,8 @@ def psd_at(t: np.ndarray, y: np.ndarray, omega: float, periods: float = 8.0) -> 
     ParameterError
         If ``t`` is not uniform or too short for one window.
     """
+    from scipy.signal import welch
+
     t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
     step = float(np.median(np.diff(t)))
     if not np.allclose(np.diff(t), step, rtol=1e-6, atol=0.0):

@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import BSpline
 
 from ..errors import ParameterError
 from .cp_surface import CpSurface
@@ -103,6 +102,8 @@ def cp_slice(surface: CpSurface, pitch: float) -> CpSlice:
         If the pitch is outside the table, or the slice does not reproduce the surface to
         :data:`SLICE_TOLERANCE` (an interpolant whose knots differ from the expected ones).
     """
+    from scipy.interpolate import BSpline
+
     low, high = surface.pitch_range
     if not low <= pitch <= high:
         raise ParameterError("pitch", f"an angle in [{low:g}, {high:g}] rad", pitch)

@@ -29,7 +29,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 from ..control.settings import ESCSettings
 from ..errors import ParameterError, TurbineSymError
@@ -352,6 +351,8 @@ def sweep(
         there, or the store is damaged (a journal file or a chunk; see
         :mod:`~turbine_sym.sweeps.store`).
     """
+    from tqdm import tqdm
+
     config = _as_config(config)
     if workers is not None and (not isinstance(workers, int) or not 1 <= workers <= 1024):
         raise ParameterError("workers", "an integer in [1, 1024]", workers)

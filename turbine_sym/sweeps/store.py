@@ -45,10 +45,9 @@ from collections import Counter
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
-import zarr
 
 from ..code_digest import code_digest
 from ..errors import SweepStoreError
@@ -57,6 +56,10 @@ from ..plant.turbine import Turbine
 from ..version import __version__
 from .config import SweepConfig
 from .variables import SCALARS, TRAJECTORIES
+
+if TYPE_CHECKING:
+    import xarray
+    import zarr
 
 __all__ = ["FORMAT", "SweepStore", "open_sweep"]
 
@@ -192,6 +195,8 @@ class SweepStore:
     def _opened(self, mode: str) -> Iterator[zarr.Group]:
         """The arrays, every chunk written even when it holds only fill values (a chunk is
         missing only when it was lost)."""
+        import zarr
+
         with zarr.config.set({"array.write_empty_chunks": True}):
             try:
                 group = zarr.open_group(str(self.zarr_path), mode=mode, zarr_format=2)
@@ -202,6 +207,8 @@ class SweepStore:
     def _create_arrays(self, record: dict) -> None:
         """Write the arrays to a temporary folder, then rename it into place: coordinates
         without fill value, per-scenario variables and ``done`` written whole (pending)."""
+        import zarr
+
         dims, shape = record["dims"], tuple(record["shape"])
         time = np.asarray(record["time"], dtype=float)
         building = self.folder / f".results.zarr.{os.getpid()}.tmp"
@@ -520,7 +527,7 @@ def _difference(theirs: dict, mine: dict) -> str:
     return "other code of turbine_sym " + mine["version"] + " (the code digest differs)"
 
 
-def open_sweep(folder: str | Path) -> xr.Dataset:
+def open_sweep(folder: str | Path) -> xarray.Dataset:
     """The results of the sweep in ``folder``, finished or not, as an ``xarray.Dataset``.
 
     One dimension per swept field (named as the field, with its ``units``) and ``time`` (s)
@@ -549,6 +556,8 @@ def open_sweep(folder: str | Path) -> xr.Dataset:
         scenarios lost or undecodable (naming the variable), a journal file damaged or of
         another sweep (naming the file).
     """
+    import xarray
+
     store = SweepStore(folder)
     record = store.read_record()
     names = (*record["dims"], "time", *SCALARS, *TRAJECTORIES, "done")
@@ -572,7 +581,7 @@ def open_sweep(folder: str | Path) -> xr.Dataset:
         if values.dtype.kind in "OT":  # variable-length text as fixed-width (netCDF writes it)
             data[name] = np.asarray(values.tolist(), dtype=str).reshape(values.shape)
     coordinates = (*record["dims"], "time")
-    return xr.Dataset(
+    return xarray.Dataset(
         {name: (dims[name], data[name], attrs[name]) for name in names if name not in coordinates},
         coords={name: (name, data[name], attrs[name]) for name in coordinates},
         attrs={"sweep": json.dumps(record), "turbine": record["turbine"]},
