@@ -40,6 +40,11 @@ autodoc_default_options = {"inherited-members": False}
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
+#: Types the package imports for type checking only (their packages load on first use): named
+#: here, Sphinx evaluates the rest of a signature that names one (``str | Path``) as usual.
+autodoc_type_aliases = {
+    name: name for name in ("control.StateSpace", "control.TransferFunction", "xarray.Dataset")
+}
 exclude_patterns = ["_build"]
 html_theme = "alabaster"
 html_static_path: list[str] = []
