@@ -469,3 +469,8 @@ def discrete_update(
     for _ in range(TRAPEZOID_NEWTON_ITERATIONS):
         current = ca.substitute(newton, x, current)
     return current, rate(current)
+
+
+# The built-in controller registers itself on import; it needs every name above, so it loads
+# last (whoever reads CONTROLLERS has imported this module, hence has the default controller).
+from . import dither_demodulation  # noqa: E402, F401

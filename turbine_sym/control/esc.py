@@ -38,7 +38,6 @@ from ..native import serialised
 from ..plant.cp_slice import cp_slice
 from ..plant.degradation import DegradationModel, DegradedSurface, get_degradation
 from ..plant.model import TurbineModel
-from . import dither_demodulation  # noqa: F401  (registers the default controller)
 from .controller import LOOP_OWN_PARAMETERS, Controller, LawSymbols, get_controller
 from .objective_system import objective_signals, objective_value
 from .objectives import FilterState, Objective, get_objective
