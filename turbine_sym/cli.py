@@ -47,7 +47,13 @@ from .plant.model import TurbineModel, build_model
 from .plant.operating_point import OperatingPoint
 from .plant.optimum import find_optimum
 from .plant.turbine import PARAMETER_BOUNDS, Turbine
-from .plant.turbine_file import DEFAULT_TURBINE, implausible, load_turbine, turbines
+from .plant.turbine_file import (
+    BUNDLED_TURBINES,
+    DEFAULT_TURBINE,
+    implausible,
+    load_turbine,
+    turbines,
+)
 from .validation import bounded
 from .version import __version__
 
@@ -107,7 +113,7 @@ def _add_turbine_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--turbine",
         metavar="NAME|FILE",
-        help=f"bundled turbine ({', '.join(turbines())}) or a turbine file (.toml); "
+        help=f"bundled turbine ({', '.join(BUNDLED_TURBINES)}) or a turbine file (.toml); "
         f"default {DEFAULT_TURBINE}, the paper's direct-drive NREL 5-MW",
     )
     group.add_argument(

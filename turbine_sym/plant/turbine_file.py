@@ -52,6 +52,7 @@ from .cp_surface import CpSurface, read_rosco_cp
 from .turbine import LIMIT_BOUNDS, PARAMETER_BOUNDS, RPM, RegionLimits, Turbine
 
 __all__ = [
+    "BUNDLED_TURBINES",
     "DEFAULT_TURBINE",
     "FORMAT",
     "INERTIA_RATIO_RANGE",
@@ -122,6 +123,10 @@ _BUNDLED = {
     "iea15mw": "iea15mw.toml",
     "bar10": "bar10.toml",
 }
+
+#: The bundled turbines' names, known without reading their files (:func:`turbines` reads
+#: them, for each turbine's own name).
+BUNDLED_TURBINES = tuple(_BUNDLED)
 
 
 class _Reader:

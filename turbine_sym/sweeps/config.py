@@ -58,7 +58,7 @@ from ..errors import (
 )
 from ..io import beside, read_toml_file, toml_line
 from ..plant.turbine import Turbine
-from ..plant.turbine_file import load_turbine, turbines
+from ..plant.turbine_file import BUNDLED_TURBINES, load_turbine
 from ..plant.wind import read_wind_file
 from ..simulation.simulate import check_method
 from ..validation import bounded, check_keys
@@ -486,7 +486,7 @@ def read_sweep_config(path: str | Path) -> SweepConfig:
     path = Path(path)
     text, mapping = read_toml_file(path, MAX_CONFIG_BYTES, SettingsFileError)
     turbine = mapping.get("turbine")
-    if isinstance(turbine, str) and turbine not in turbines():
+    if isinstance(turbine, str) and turbine not in BUNDLED_TURBINES:
         mapping["turbine"] = str(beside(path, turbine))
     for table in ("grid", "settings"):
         if isinstance(mapping.get(table), Mapping):
