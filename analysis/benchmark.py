@@ -1,4 +1,5 @@
-"""``python -m analysis.benchmark [--json]``: speed of the project's routes, as ratios.
+"""``python -m analysis.benchmark [--json] [--startup-only]``: speed of the project's routes,
+as ratios.
 
 Every ratio compares two ways of computing the same numbers in this process, interleaved,
 as medians of several repetitions, so machine load affects both alike; no absolute time is
@@ -18,11 +19,19 @@ asserted anywhere. Measured:
 3. Sweep throughput on 1 worker (this process) and 2 worker processes, start-up included,
    the best of :data:`SWEEP_ROUNDS` interleaved rounds each (the machine is shared: another
    process on one of its cores halves a round's 2-worker throughput).
+4. Start-up: ``python -c "import turbine_sym"`` and ``python -m turbine_sym --help`` (what
+   ``turbine-sym --help`` runs), each against ``python -c "import casadi"`` (which almost
+   every computation needs), as the ratio of medians over :data:`STARTUP_ROUNDS` interleaved
+   rounds of fresh processes, and the difference of the medians (s). The processes import
+   the package this one imported, with bytecode cached (in a temporary folder, after one
+   untimed run of each), as an installed package has it; ``--startup-only`` measures this
+   alone.
 
 With ``--json`` the last line is one JSON object: ``cores``, ``fast_vs_scipy_ratio`` (the
 smaller of the two runs), ``cvodes_vs_scipy_ratio`` (likewise), ``euler_vs_scipy_ratio``,
 ``max_abs_K_final_diff_over_Kstar`` (fast path against CVODES at 1e-10, both runs),
-``sweep_parallel_efficiency``, ``compile_seconds`` and the per-run details.
+``sweep_parallel_efficiency``, ``compile_seconds``, ``startup`` (ratios and differences)
+and the per-run details.
 """
 
 from __future__ import annotations
@@ -32,14 +41,18 @@ import json
 import math
 import os
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import RectBivariateSpline
 
+import turbine_sym
 from turbine_sym import (
     ESCSettings,
     build_model,
@@ -70,6 +83,16 @@ SWEEP_RUNS = 160
 
 #: Interleaved rounds of the sweep measurement.
 SWEEP_ROUNDS = 3
+
+#: Interleaved rounds of the start-up measurement (one fresh process per command each).
+STARTUP_ROUNDS = 7
+
+#: The start-up commands, as arguments of ``python``; the first is the baseline.
+STARTUP_COMMANDS = {
+    "import casadi": ["-c", "import casadi"],
+    "import turbine_sym": ["-c", "import turbine_sym"],
+    "turbine-sym --help": ["-m", "turbine_sym", "--help"],
+}
 
 #: Floats: the equations evaluated with Python's math on numbers.
 FLOATS = Backend("float", math.pi, math.sin, math.cos, math.log, math.exp)
@@ -174,6 +197,50 @@ def _sweep_rate(workers: int, folder: str) -> tuple[float, float]:
     return summary.ran / summary.seconds, summary.seconds
 
 
+def startup(rounds: int = STARTUP_ROUNDS) -> dict:
+    """Median wall time (s) of each of :data:`STARTUP_COMMANDS` in fresh processes, and each
+    against the first (``ratio``, ``difference_s``)."""
+    with tempfile.TemporaryDirectory() as bytecode:
+        env = {
+            **os.environ,
+            "PYTHONPATH": str(Path(turbine_sym.__file__).parents[1]),
+            "PYTHONPYCACHEPREFIX": bytecode,
+        }
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+
+        def run(arguments: list[str]) -> float:
+            started = time.perf_counter()
+            subprocess.run(
+                [sys.executable, *arguments], env=env, check=True, stdout=subprocess.DEVNULL
+            )
+            return time.perf_counter() - started
+
+        for arguments in STARTUP_COMMANDS.values():
+            run(arguments)  # writes the bytecode
+        times: dict[str, list[float]] = {name: [] for name in STARTUP_COMMANDS}
+        for _ in range(rounds):  # interleaved: load drifts affect every command alike
+            for name, arguments in STARTUP_COMMANDS.items():
+                times[name].append(run(arguments))
+    medians = {name: statistics.median(values) for name, values in times.items()}
+    baseline = medians[next(iter(STARTUP_COMMANDS))]
+    return {
+        name: {"seconds": m, "ratio": m / baseline, "difference_s": m - baseline}
+        for name, m in medians.items()
+    }
+
+
+def _print_startup(measured: dict) -> None:
+    baseline, *others = measured
+    print(
+        f"Start-up, median of {STARTUP_ROUNDS} fresh processes against {baseline} "
+        f"({measured[baseline]['seconds']:.2f} s): "
+        + ", ".join(
+            f"{name} x{measured[name]['ratio']:.2f} ({measured[name]['difference_s']:+.2f} s)"
+            for name in others
+        )
+    )
+
+
 def frequency_responses(model, K_star: float) -> dict:
     settings = ESCSettings(objective="Prhat")
     gains = K_star * np.linspace(0.5, 3.0, 300)
@@ -249,7 +316,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m analysis.benchmark", description=__doc__)
     parser.add_argument("--json", action="store_true", help="last line: one JSON object")
     parser.add_argument("--repeats", type=int, default=3, help="repetitions per route (default 3)")
+    parser.add_argument("--startup-only", action="store_true", help="measure the start-up alone")
     args = parser.parse_args(argv)
+    started = startup()
+    _print_startup(started)
+    if args.startup_only:
+        if args.json:
+            print(json.dumps({"startup": started}, allow_nan=False))
+        return 0
     with tempfile.TemporaryDirectory() as work:
         # An empty compile cache, so the compile time is measured, not a cache hit.
         os.environ["TURBINE_SYM_CACHE"] = os.path.join(work, "cache")
@@ -317,6 +391,7 @@ def main(argv: list[str] | None = None) -> int:
             "load_average_1min": os.getloadavg()[0],
             "compile_seconds": compile_seconds,
             "frequency_response_map_ratio": responses["ratio"],
+            "startup": started,
             "runs": details,
         }
         print(json.dumps(summary, allow_nan=False))
