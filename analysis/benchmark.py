@@ -23,9 +23,9 @@ asserted anywhere. Measured:
    ``turbine-sym --help`` runs), each against ``python -c "import casadi"`` (which almost
    every computation needs), as the ratio of medians over :data:`STARTUP_ROUNDS` interleaved
    rounds of fresh processes, and the difference of the medians (s). The processes import
-   the package this one imported, with bytecode cached (in a temporary folder, after one
-   untimed run of each), as an installed package has it; ``--startup-only`` measures this
-   alone.
+   the package this one imported (they run in an empty folder, which comes first on their
+   path), with bytecode cached (in a temporary folder, after one untimed run of each), as an
+   installed package has it; ``--startup-only`` measures this alone.
 
 With ``--json`` the last line is one JSON object: ``cores``, ``fast_vs_scipy_ratio`` (the
 smaller of the two runs), ``cvodes_vs_scipy_ratio`` (likewise), ``euler_vs_scipy_ratio``,
@@ -210,8 +210,12 @@ def startup(rounds: int = STARTUP_ROUNDS) -> dict:
 
         def run(arguments: list[str]) -> float:
             started = time.perf_counter()
-            subprocess.run(
-                [sys.executable, *arguments], env=env, check=True, stdout=subprocess.DEVNULL
+            subprocess.run(  # in an empty folder: the current one would come first on the path
+                [sys.executable, *arguments],
+                env=env,
+                cwd=bytecode,
+                check=True,
+                stdout=subprocess.DEVNULL,
             )
             return time.perf_counter() - started
 
