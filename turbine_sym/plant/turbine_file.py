@@ -56,6 +56,7 @@ from .degradation import DegradedSurface
 from .turbine import LIMIT_BOUNDS, PARAMETER_BOUNDS, RPM, RegionLimits, Turbine
 
 __all__ = [
+    "BUNDLED_TURBINES",
     "DEFAULT_TURBINE",
     "FORMAT",
     "INERTIA_RATIO_RANGE",
@@ -127,6 +128,10 @@ _BUNDLED = {
     "iea15mw": "iea15mw.toml",
     "bar10": "bar10.toml",
 }
+
+#: The bundled turbines' names, known without reading their files (:func:`turbines` reads
+#: them, for each turbine's own name).
+BUNDLED_TURBINES = tuple(_BUNDLED)
 
 
 class _Reader:
