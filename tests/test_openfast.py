@@ -259,3 +259,18 @@ def test_a_missing_openfast_io_names_the_extra(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "openfast_io.FAST_reader", None)
     with pytest.raises(ImportError, match=r"turbine_sym\[openfast\]"):
         turbine_from_openfast(tmp_path / "any.fst")
+
+
+def test_the_command_line_writes_the_turbine_file(cases, tmp_path, capsys):
+    """``turbine-sym turbine from-openfast``: the file it writes is the library's turbine;
+    an output that is not a .toml is refused with one line, exit 2."""
+    from turbine_sym.cli import main
+
+    out = tmp_path / "nrel.toml"
+    assert main(["turbine", "from-openfast", str(cases / NREL), "--out", str(out), "--json"]) == 0
+    assert read_turbine_file(out).fingerprint() == turbine_from_openfast(cases / NREL).fingerprint()
+    assert '"written"' in capsys.readouterr().out
+    code = main(["turbine", "from-openfast", str(cases / NREL), "--out", str(tmp_path / "x.txt")])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "expected a file ending in .toml" in err[0]

@@ -33,6 +33,7 @@ from .turbines import (
     _controllers_command,
     _cp_info_command,
     _degradation_command,
+    _from_openfast_command,
     _optimum_command,
     _turbines_command,
 )
@@ -188,6 +189,28 @@ def _parser() -> argparse.ArgumentParser:
         dest="command", required=True, parser_class=_Parser, metavar="COMMAND"
     )
     _subcommand(commands, "turbines", _turbines_command, "list the bundled turbines", turbine=False)
+    turbine = commands.add_parser(
+        "turbine", help="make turbine files", description="make turbine files"
+    )
+    actions = turbine.add_subparsers(
+        dest="action", required=True, parser_class=_Parser, metavar="ACTION"
+    )
+    text = (
+        "write a turbine file (and its Cp table) from an OpenFAST model with a ROSCO "
+        "controller: .fst -> ElastoDyn -> ServoDyn -> DISCON.IN -> Cp table, every number with "
+        "its file, line and key (needs the 'openfast' extra)"
+    )
+    convert = actions.add_parser("from-openfast", help=text, description=text)
+    convert.add_argument("fst", type=Path, help="the OpenFAST model's .fst file")
+    convert.add_argument(
+        "--out", type=Path, required=True, metavar="FILE", help="the turbine file to write (.toml)"
+    )
+    convert.add_argument(
+        "--discon", type=Path, metavar="FILE", help="a DISCON.IN instead of ServoDyn's"
+    )
+    convert.add_argument("--name", help="the turbine's name (default: the .fst file's stem)")
+    convert.add_argument("--json", action="store_true", help="print one JSON object")
+    convert.set_defaults(run=_from_openfast_command)
     _subcommand(
         commands,
         "controllers",

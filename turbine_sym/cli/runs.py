@@ -161,6 +161,12 @@ def _simulate_command(args: argparse.Namespace) -> int:
         from ..io import atomic_write
 
         axes, _ = result.plot()
+        s = result.settings
+        axes[0].figure.suptitle(
+            f"{model.turbine.name}, V = {s.V:g} m/s: {s.controller} on {s.objective}"
+            f"{' (log)' if s.log_power else ''}, psi = {s.psi_deg:g} deg, "
+            f"wd = {s.omega_d:g} rad/s"
+        )
         kind = _PLOT_FORMATS[args.plot.suffix.lower()]
         atomic_write(args.plot, lambda s: axes[0].figure.savefig(s, format=kind, dpi=120))
     _warn(result.flags)

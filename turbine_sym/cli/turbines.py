@@ -83,6 +83,22 @@ def _model(args: argparse.Namespace) -> TurbineModel:
     return build_model(_turbine(args))
 
 
+def _from_openfast_command(args: argparse.Namespace) -> int:
+    from ..io import check_writable
+    from ..plant.openfast import write_turbine_from_openfast
+
+    check_writable(args.out)
+    if args.out.suffix.lower() != ".toml":
+        raise _UsageError(f"--out {args.out}: expected a file ending in .toml (a turbine file)")
+    try:
+        path = write_turbine_from_openfast(args.fst, args.out, discon=args.discon, name=args.name)
+    except ImportError as err:
+        raise _UsageError(str(err)) from None
+    turbine = load_turbine(path)
+    _print({"written": str(path), **turbine.parameters()}, args.json)
+    return 0
+
+
 def _turbines_command(args: argparse.Namespace) -> int:
     listing = turbines()
     if args.json:
