@@ -140,7 +140,7 @@ def test_a_reference_gain_names_the_gearbox_it_was_made_for(tmp_path):
     """The geared NREL 5-MW's VS_Rgn2K is on its 97:1 high-speed shaft: a copy with another
     gearbox ratio has the same K* but not the same high-speed-shaft gain."""
     from turbine_sym import build_model, load_turbine
-    from turbine_sym.cli import _optimum_data
+    from turbine_sym.cli.turbines import _optimum_data
     from turbine_sym.linear.design import reference_rotor_differences
 
     path = _copy(
