@@ -110,6 +110,7 @@ def _turbines_command(args: argparse.Namespace) -> int:
 
 
 def _optimum_data(model: TurbineModel, V: float) -> dict:
+    from ..linear.design import reference_rotor_differences
     from ..plant.optimum import find_optimum
     from ..plant.steady_state import steady_rotor_speed
 
@@ -130,7 +131,12 @@ def _optimum_data(model: TurbineModel, V: float) -> dict:
         "power_at_K_star_W": power,
     }
     if "region2_gain_hss_N_m_s2" in turbine.reference:
-        data["published_region2_gain_hss"] = turbine.reference["region2_gain_hss_N_m_s2"]
+        # Another rotor's gain is no number to show beside this one's: say whose it is.
+        differences = reference_rotor_differences(turbine, opt.K_star)
+        if differences:
+            data["published_region2_gain_hss_made_for"] = "another rotor: " + "; ".join(differences)
+        else:
+            data["published_region2_gain_hss"] = turbine.reference["region2_gain_hss_N_m_s2"]
     return data, turbine.limits.flags(omega, power)
 
 
